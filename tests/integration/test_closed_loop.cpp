@@ -1,11 +1,14 @@
 // The closed loop (controller in float around the plant model) on the paper's
-// scenario, and the ADE tuner that produces the compiled-in gain table.
+// scenario (ts = 0.1 s, its own table in firmware/generated/paper/) and on the
+// firmware's (ts = 0.004 s, the compiled-in table of firmware/generated/), and the
+// ADE tuner that produces both tables.
 #include <cmath>
 #include <fstream>
 #include <iterator>
 #include <vector>
 
 #include "firmware/generated/gain_table.hpp"
+#include "firmware/generated/paper/gain_table.hpp"
 #include "tools/gaingen/tune.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -21,7 +24,17 @@ const Scenario& paper() {
   return s;
 }
 
-const GainTable& checked_in_table() {
+const GainTable& paper_table() {
+  static const GainTable t = load_gain_table(kRoot + "/firmware/generated/paper/gain_table.bin");
+  return t;
+}
+
+const Scenario& firmware() {
+  static const Scenario s = load_scenario(kRoot + "/tools/scenarios/firmware.toml");
+  return s;
+}
+
+const GainTable& firmware_table() {
   static const GainTable t = load_gain_table(kRoot + "/firmware/generated/gain_table.bin");
   return t;
 }
@@ -30,7 +43,13 @@ SimResult simulate(ControllerKind kind, VelocityLaw law = VelocityLaw::Paper) {
   Scenario s = paper();
   s.controller = kind;
   s.law = law;
-  return run_closed_loop(s, controller_settings(s, &checked_in_table()), true);
+  return run_closed_loop(s, controller_settings(s, &paper_table()), true);
+}
+
+SimResult simulate_firmware(ControllerKind kind) {
+  Scenario s = firmware();
+  s.controller = kind;
+  return run_closed_loop(s, controller_settings(s, &firmware_table()), false);
 }
 
 std::vector<uint8_t> file_bytes(const std::string& path) {
@@ -55,6 +74,19 @@ TEST(ClosedLoop, MpcBeatsPiOnEveryAxisOfThePaperScenario) {
   const SimResult exact = simulate(ControllerKind::Mpc, VelocityLaw::Exact);
   CHECK_TRUE(exact.ok);
   for (int i = 0; i < kAxes; ++i) CHECK_TRUE(exact.axes[i].peak_error < 2 * pi.axes[i].peak_error);
+}
+
+TEST(ClosedLoop, MpcBeatsPiOnEveryAxisOfTheFirmwareScenario) {
+  // The compiled-in table is for the firmware's period, which the App checks at boot.
+  for (const AxisGains& a : firmware_table().axis) DOUBLES_EQUAL(firmware().platform.control.ts, a.ts, 1e-9);
+  DOUBLES_EQUAL(firmware().platform.control.ts, firmware().ts, 0);
+  const SimResult mpc = simulate_firmware(ControllerKind::Mpc);
+  const SimResult pi = simulate_firmware(ControllerKind::Pi);
+  CHECK_TRUE(mpc.ok && pi.ok);
+  for (int i = 0; i < kAxes; ++i) {
+    CHECK_TRUE(mpc.axes[i].cumulative_abs_error < pi.axes[i].cumulative_abs_error);
+    CHECK_TRUE(mpc.axes[i].peak_error < pi.axes[i].peak_error);
+  }
 }
 
 TEST(ClosedLoop, BothControllersArriveAndStayWithinTheLimits) {
@@ -87,7 +119,7 @@ TEST(ClosedLoop, IsDeterministic) {
 
 TEST(ClosedLoop, WrongGainsAreNoticed) {
   // A table that commands the wrong sign diverges or saturates: far worse than the tuned one.
-  GainTable bad = checked_in_table();
+  GainTable bad = paper_table();
   for (AxisGains& a : bad.axis) {
     a.row.kx[0] = -a.row.kx[0];
     for (float& k : a.row.kr) k = -k;
@@ -100,20 +132,39 @@ TEST(ClosedLoop, WrongGainsAreNoticed) {
 
 TEST_GROUP(Tuning){};
 
-TEST(Tuning, CheckedInTableIsWhatTheGeneratorProduces) {
-  // firmware/generated/ must be regenerated whenever the tuning, the scenario, the
-  // plant or the controller changes:
-  //   build/host/tools/sixdof-gaingen tune --config firmware/config/tuning.toml --out firmware/generated
-  const TuneConfig c = load_tune_config(kRoot + "/firmware/config/tuning.toml");
+namespace {
+
+/// Tunes with `config` (relative to the source tree) and compares with `dir`/gain_table.bin
+/// and with the array compiled in from `dir`/gain_table.hpp.
+void check_generated(const std::string& config, const std::string& dir, const uint8_t* blob, size_t blob_size) {
+  const TuneConfig c = load_tune_config(kRoot + "/" + config);
   const std::vector<uint8_t> produced = serialize(tune(c).table);
-  const std::vector<uint8_t> stored = file_bytes(kRoot + "/firmware/generated/gain_table.bin");
+  const std::vector<uint8_t> stored = file_bytes(kRoot + "/" + dir + "/gain_table.bin");
   CHECK_EQUAL(stored.size(), produced.size());
   CHECK_TRUE(stored == produced);
   // The compiled-in header carries the same bytes, and they validate.
-  CHECK_EQUAL(stored.size(), sizeof generated::kGainTableBlob);
-  CHECK_TRUE(std::equal(stored.begin(), stored.end(), generated::kGainTableBlob));
+  CHECK_EQUAL(stored.size(), blob_size);
+  CHECK_TRUE(std::equal(stored.begin(), stored.end(), blob));
   GainTable t;
-  CHECK_TRUE(parse_gain_table(generated::kGainTableBlob, sizeof generated::kGainTableBlob, &t) == GainTableError::None);
+  CHECK_TRUE(parse_gain_table(blob, blob_size, &t) == GainTableError::None);
+  for (const AxisGains& a : t.axis) DOUBLES_EQUAL(c.scenario.ts, a.ts, 1e-6 * c.scenario.ts);
+}
+
+}  // namespace
+
+TEST(Tuning, CheckedInFirmwareTableIsWhatTheGeneratorProduces) {
+  // firmware/generated/ must be regenerated whenever the tuning, the firmware scenario,
+  // the plant or the controller changes:
+  //   build/host/tools/sixdof-gaingen tune --config firmware/config/tuning.toml --out firmware/generated
+  check_generated("firmware/config/tuning.toml", "firmware/generated", generated::kGainTableBlob,
+                  sizeof generated::kGainTableBlob);
+}
+
+TEST(Tuning, CheckedInPaperTableIsWhatTheGeneratorProduces) {
+  // Likewise firmware/generated/paper/ for the paper's scenario (ts = 0.1 s):
+  //   build/host/tools/sixdof-gaingen tune --config tools/scenarios/paper_tuning.toml --out firmware/generated/paper
+  check_generated("tools/scenarios/paper_tuning.toml", "firmware/generated/paper", generated::paper::kGainTableBlob,
+                  sizeof generated::paper::kGainTableBlob);
 }
 
 TEST(Tuning, SameSeedSameTableOnAnyThreadCountAndBothStrategiesWork) {

@@ -24,7 +24,8 @@ std::string paper_text() {
   std::string t = read(kRoot + "/tools/scenarios/paper.toml");
   t = replaced(t, "\"../../firmware/config/default.toml\"", "\"" + kRoot + "/firmware/config/default.toml\"");
   t = replaced(t, "\"../../ports/sim/plant.toml\"", "\"" + kRoot + "/ports/sim/plant.toml\"");
-  return replaced(t, "\"../../firmware/generated/gain_table.bin\"", "\"" + kRoot + "/firmware/generated/gain_table.bin\"");
+  return replaced(t, "\"../../firmware/generated/paper/gain_table.bin\"",
+                  "\"" + kRoot + "/firmware/generated/paper/gain_table.bin\"");
 }
 
 std::string scenario_error(const std::string& text) {
@@ -53,6 +54,17 @@ TEST(Scenario, PaperScenario) {
   DOUBLES_EQUAL(8.0, s.pi[0].kp, 0);
   const GainTable t = load_gain_table(s.gains_path);
   DOUBLES_EQUAL(0.1, t.axis[0].ts, 1e-7);
+}
+
+TEST(Scenario, FirmwareScenarioRunsAtTheFirmwaresPeriod) {
+  const Scenario s = load_scenario(kRoot + "/tools/scenarios/firmware.toml");
+  DOUBLES_EQUAL(0.004, s.ts, 0);
+  DOUBLES_EQUAL(s.platform.control.ts, s.ts, 0);
+  CHECK_TRUE(s.controller == ControllerKind::Mpc);
+  CHECK_TRUE(s.law == VelocityLaw::Paper);
+  CHECK_EQUAL(2u, s.moves.size());
+  const GainTable t = load_gain_table(s.gains_path);
+  for (const AxisGains& a : t.axis) DOUBLES_EQUAL(0.004, a.ts, 1e-9);
 }
 
 TEST(Scenario, BrokenScenariosAreRefused) {
@@ -93,7 +105,7 @@ TEST(Scenario, BrokenGainTableFilesAreRefused) {
 
 TEST(Scenario, BrokenTuningFilesAreRefused) {
   std::string ok = read(kRoot + "/firmware/config/tuning.toml");
-  ok = replaced(ok, "\"../../tools/scenarios/paper.toml\"", "\"" + kRoot + "/tools/scenarios/paper.toml\"");
+  ok = replaced(ok, "\"../../tools/scenarios/firmware.toml\"", "\"" + kRoot + "/tools/scenarios/firmware.toml\"");
   auto error_of = [](const std::string& text) -> std::string {
     const test::ScratchFile f(text);
     try {
@@ -114,4 +126,12 @@ TEST(Scenario, BrokenTuningFilesAreRefused) {
                   error_of(replaced(ok, "evaluations = 2000", "evaluations = 2.5")).c_str());
   STRCMP_CONTAINS("[tuning] population: must be 0 or at least 4",
                   error_of(replaced(ok, "population = 0", "population = 2")).c_str());
+  const std::string named =
+      replaced(ok, "threads = 0 ", "header_namespace = \"sixdof::generated::paper\"\nthreads = 0 ");
+  CHECK_EQUAL(std::string(""), error_of(named));
+  CHECK_TRUE(load_tune_config(test::ScratchFile(named).path()).header_namespace == "sixdof::generated::paper");
+  STRCMP_CONTAINS("[tuning] header_namespace: must be C++ identifiers joined by '::'",
+                  error_of(replaced(named, "generated::paper", "generated:paper")).c_str());
+  STRCMP_CONTAINS("[tuning] header_namespace: must be C++ identifiers joined by '::'",
+                  error_of(replaced(named, "generated::paper", "generated::2")).c_str());
 }

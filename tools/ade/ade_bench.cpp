@@ -20,7 +20,7 @@ int main(int argc, char** argv) {
   int paper_pop = 0;
   int lshade_pop = 0;
   long mpc_budget = 0;
-  std::string tuning = std::string(SIXDOF_SOURCE_DIR) + "/firmware/config/tuning.toml";
+  std::string tuning = std::string(SIXDOF_SOURCE_DIR) + "/tools/scenarios/paper_tuning.toml";
   app.add_option("--budget", budget, "objective evaluations per run")->check(CLI::Range(100L, 100000000L));
   app.add_option("--seeds", seeds, "runs per algorithm and problem (seeds 1..N)")->check(CLI::Range(1, 1000));
   app.add_option("--dim", dim, "dimension of the test functions")->check(CLI::Range(2, 1000));

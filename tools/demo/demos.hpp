@@ -23,7 +23,7 @@ int run_kinematics_demo(const KinematicsDemoOptions& options);
 
 struct PaperDemoOptions {
   std::string scenario = std::string(SIXDOF_SOURCE_DIR) + "/tools/scenarios/paper.toml";
-  std::string tuning = std::string(SIXDOF_SOURCE_DIR) + "/firmware/config/tuning.toml";
+  std::string tuning = std::string(SIXDOF_SOURCE_DIR) + "/tools/scenarios/paper_tuning.toml";
   std::string out = "build/demo";
   long evaluations = 600;  ///< the quick tuning budget per gain group
 };

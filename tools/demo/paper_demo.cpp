@@ -4,6 +4,7 @@
 // tracking error per axis — beside the paper's figures. Writes the CSV time
 // series, build/demo/table1.json and a summary; tools/sixdof demo then plots.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -53,12 +54,17 @@ void add_paper_demo_options(CLI::App& app, PaperDemoOptions& o) {
 int run_paper_demo(const PaperDemoOptions& o) {
   std::filesystem::create_directories(o.out);
   TuneConfig tuning = load_tune_config(o.tuning);
+  const Scenario base = load_scenario(o.scenario);
+  // The rows depend on ts: a tuning for another period (firmware/config/tuning.toml tunes
+  // the firmware's 4 ms) would give gains this scenario refuses.
+  if (std::fabs(tuning.scenario.ts - base.ts) > 1e-9 * base.ts)
+    throw ConfigError(o.tuning + " tunes at ts = " + std::to_string(tuning.scenario.ts) + " s, " + o.scenario +
+                      " runs at " + std::to_string(base.ts) + " s");
   tuning.ade.max_evaluations = o.evaluations;
   const TuneResult tuned = tune(tuning);
   write_binary(o.out + "/gain_table.bin", serialize(tuned.table));
   std::ofstream(o.out + "/report.json") << tune_report(tuning, tuned).dump(2) << "\n";
 
-  const Scenario base = load_scenario(o.scenario);
   std::printf("sixdof demo: the paper's experiment on the simulated platform (%s)\n", o.scenario.c_str());
   std::printf(
       "ts = %.3f s, %zu move(s), %s velocity law; plant: tau %.0f ms, %d-cycle delay, Coulomb friction, "

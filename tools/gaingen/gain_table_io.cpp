@@ -46,7 +46,8 @@ void write_binary(const std::string& path, const std::vector<uint8_t>& bytes) {
   if (!f) throw std::runtime_error(path + ": cannot write");
 }
 
-std::string gain_table_header(const GainTable& t, const std::vector<uint8_t>& bytes, const std::string& origin) {
+std::string gain_table_header(const GainTable& t, const std::vector<uint8_t>& bytes, const std::string& origin,
+                              const std::string& ns) {
   static const char* names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
   std::ostringstream o;
   char line[200];
@@ -61,13 +62,13 @@ std::string gain_table_header(const GainTable& t, const std::vector<uint8_t>& by
                   double(a.r), double(a.row.kx[0]), double(a.row.kx[1]), double(a.cost));
     o << line;
   }
-  o << "#pragma once\n\n#include <cstdint>\n\nnamespace sixdof::generated {\n\n"
+  o << "#pragma once\n\n#include <cstdint>\n\nnamespace " << ns << " {\n\n"
     << "inline constexpr uint8_t kGainTableBlob[" << bytes.size() << "] = {";
   for (size_t i = 0; i < bytes.size(); ++i) {
     std::snprintf(line, sizeof line, "%s0x%02x,", i % 16 == 0 ? "\n    " : " ", bytes[i]);
     o << line;
   }
-  o << "\n};\n\n}  // namespace sixdof::generated\n";
+  o << "\n};\n\n}  // namespace " << ns << "\n";
   return o.str();
 }
 

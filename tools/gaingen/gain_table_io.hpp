@@ -20,7 +20,9 @@ GainTable make_gain_table(double ts, const std::array<MpcWeights, 6>& weights, c
 
 std::vector<uint8_t> serialize(const GainTable& table);
 void write_binary(const std::string& path, const std::vector<uint8_t>& bytes);
-/// The C++ header: the blob as a byte array plus a readable comment of every axis.
-std::string gain_table_header(const GainTable& table, const std::vector<uint8_t>& bytes, const std::string& origin);
+/// The C++ header: the blob as the array `kGainTableBlob` in namespace `ns`, plus a readable
+/// comment of every axis; `origin` (the command that made it) goes into the first line.
+std::string gain_table_header(const GainTable& table, const std::vector<uint8_t>& bytes, const std::string& origin,
+                              const std::string& ns = "sixdof::generated");
 
 }  // namespace sixdof

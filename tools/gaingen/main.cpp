@@ -81,8 +81,11 @@ int main(int argc, char** argv) {
     if (bar) std::fprintf(stderr, "\n");
     const std::vector<uint8_t> bytes = serialize(result.table);
     write_binary(out_dir + "/gain_table.bin", bytes);
-    const std::string name = std::filesystem::path(config_path).filename().string();
-    std::ofstream(out_dir + "/gain_table.hpp") << gain_table_header(result.table, bytes, "tune --config " + name);
+    // The command as given, so the header says how to make it again.
+    std::string command = "tune --config " + config_path + " --out " + out_dir;
+    if (evaluations > 0) command += " --evaluations " + std::to_string(evaluations);
+    std::ofstream(out_dir + "/gain_table.hpp")
+        << gain_table_header(result.table, bytes, command, config.header_namespace);
     std::ofstream(out_dir + "/report.json") << tune_report(config, result).dump(2) << "\n";
     std::cout << nlohmann::json{{"out", out_dir},
                                 {"seconds", result.seconds},

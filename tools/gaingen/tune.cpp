@@ -1,5 +1,6 @@
 #include "tools/gaingen/tune.hpp"
 
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -11,6 +12,19 @@ namespace sixdof {
 namespace {
 
 const char* kWeightNames[5] = {"P1", "P2", "Q1", "Q2", "R"};
+
+/// "a::b_2::c": identifiers (letter or '_' first, then letters, digits, '_') joined by "::".
+bool is_namespace_name(const std::string& s) {
+  size_t i = 0;
+  while (true) {
+    const size_t start = i;
+    while (i < s.size() && (std::isalnum(static_cast<unsigned char>(s[i])) || s[i] == '_')) ++i;
+    if (i == start || std::isdigit(static_cast<unsigned char>(s[start]))) return false;
+    if (i == s.size()) return true;
+    if (s.compare(i, 2, "::") != 0) return false;
+    i += 2;
+  }
+}
 
 }  // namespace
 
@@ -51,7 +65,8 @@ TuneConfig load_tune_config(const std::string& path) {
   r.only_keys(root, "top level", {"tuning"});
   const toml::table& t = r.table("tuning");
   r.only_keys(t, "[tuning]",
-              {"scenario", "strategy", "groups", "evaluations", "population", "seed", "threads", "bounds", "loss"});
+              {"scenario", "strategy", "groups", "evaluations", "population", "seed", "threads", "header_namespace",
+               "bounds", "loss"});
   TuneConfig c;
   c.source = path;
   const std::string scenario = r.text(t, "tuning", "scenario");
@@ -75,6 +90,11 @@ TuneConfig load_tune_config(const std::string& path) {
     r.fail("[tuning] population", "must be 0 or at least 4 (DE needs four distinct vectors)");
   c.ade.seed = uint64_t(integer("seed", 0, std::numeric_limits<int64_t>::max(), 1));
   c.ade.threads = int(integer("threads", 0, 256, 0));
+  if (t.get("header_namespace") != nullptr) {
+    c.header_namespace = r.text(t, "tuning", "header_namespace");
+    if (!is_namespace_name(c.header_namespace))
+      r.fail("[tuning] header_namespace", "must be C++ identifiers joined by '::', not '" + c.header_namespace + "'");
+  }
 
   const toml::node* bn = t.get("bounds");
   if (bn == nullptr || !bn->is_table()) r.fail("[tuning.bounds]", "missing table");

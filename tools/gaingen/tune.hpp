@@ -25,6 +25,7 @@ struct TuneConfig {
   std::array<double, 5> lower{}, upper{};  ///< P1 P2 Q1 Q2 R, searched on a log10 scale
   int horizon_min = 1, horizon_max = 20;
   LossWeights loss;
+  std::string header_namespace = "sixdof::generated";  ///< of the array in the generated gain_table.hpp
 };
 
 TuneConfig load_tune_config(const std::string& path);
