@@ -102,6 +102,7 @@ void DriveMaster::start(uint64_t now_us) {
     d.scaling = s;
   }
   fault_ = MasterFaultInfo();
+  halted_ = false;
   state_ = MasterState::WaitBoot;
   phase_start_us_ = now_us;
   sync_sent_ = false;
@@ -109,7 +110,8 @@ void DriveMaster::start(uint64_t now_us) {
 }
 
 void DriveMaster::reset(uint64_t now_us) {
-  if (state_ == MasterState::Fault || state_ == MasterState::Stopped || state_ == MasterState::Idle) start(now_us);
+  if (halted_ || state_ == MasterState::Fault || state_ == MasterState::Stopped || state_ == MasterState::Idle)
+    start(now_us);
 }
 
 void DriveMaster::stop() {
@@ -120,7 +122,8 @@ void DriveMaster::stop() {
 }
 
 void DriveMaster::on_bus_state(hal::CanBusState state, uint64_t) {
-  if (state == hal::CanBusState::BusOff && state_ != MasterState::Idle) latch(MasterFault::BusOff, -1, 0);
+  bus_off_ = state == hal::CanBusState::BusOff;
+  if (bus_off_ && state_ != MasterState::Idle) latch(MasterFault::BusOff, -1, 0);
 }
 
 void DriveMaster::plan_configuration(Drive& d) {
@@ -378,6 +381,7 @@ void DriveMaster::set_leg_velocity(int leg, double v) {
 }
 
 uint16_t DriveMaster::controlword_for(Drive& d) {
+  if (halted_) return kCwQuickStop;
   switch (state_) {
     case MasterState::Enabling:
       switch (d.state) {
@@ -412,7 +416,8 @@ void DriveMaster::send_commands_and_sync(uint64_t now_us) {
       state_ != MasterState::Stopped && state_ != MasterState::Fault) {
     return;
   }
-  if (state_ == MasterState::Fault && fault_.fault == MasterFault::BusOff) return;  // nothing gets through
+  // Nothing gets through while bus-off; once the bus is back, the drives hear quick stop (and SYNC) again.
+  if (bus_off_) return;
   // The cycle that ends here: did every drive answer the last SYNC?
   if (sync_sent_) {
     for (int i = 0; i < kDrives; ++i) {
@@ -430,7 +435,7 @@ void DriveMaster::send_commands_and_sync(uint64_t now_us) {
     f.id = kRpdo1Base + d.scaling.node_id;
     f.dlc = 6;
     put_u16(f.data, controlword_for(d));
-    const bool moving = state_ == MasterState::Operational && d.state == DriveState::OperationEnabled;
+    const bool moving = state_ == MasterState::Operational && !halted_ && d.state == DriveState::OperationEnabled;
     put_u32(f.data + 2, uint32_t(moving ? d.target_counts : 0));
     send(f);
   }

@@ -74,7 +74,12 @@ class DriveMaster {
   void poll(uint64_t now_us);
   /// A controlled stop: zero velocity, then disable; state Stopping → Stopped.
   void stop();
-  /// Clears a latched fault and brings the drives up again from boot-up.
+  /// An immediate halt ordered by the application (E-stop, a controller fault): from now on every
+  /// RPDO carries quick stop and zero velocity, as after a master fault, until reset(). The master
+  /// keeps supervising (heartbeats, TPDOs, EMCY) and may still latch a fault of its own.
+  void halt() { halted_ = true; }
+  bool halted() const { return halted_; }
+  /// Clears a latched fault or a halt and brings the drives up again from boot-up.
   void reset(uint64_t now_us);
   /// The bus reported bus-off (or recovered): a fault while it lasts.
   void on_bus_state(hal::CanBusState state, uint64_t now_us);
@@ -150,6 +155,8 @@ class DriveMaster {
   uint64_t last_own_heartbeat_us_ = 0;
   int stop_cycles_ = 0;
   bool sync_sent_ = false;
+  bool halted_ = false;
+  bool bus_off_ = false;  ///< as last reported by on_bus_state()
   uint32_t frames_sent_ = 0, send_failures_ = 0;
 };
 

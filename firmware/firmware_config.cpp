@@ -38,6 +38,7 @@ FirmwareConfigError validate(const FirmwareConfig& c) {
     if (!(c.max_velocity[i] > 0) || !(c.max_acceleration[i] > 0) || !(c.max_jerk[i] > 0) ||
         !finite(c.max_velocity[i] + c.max_acceleration[i] + c.max_jerk[i]))
       return FirmwareConfigError::BadLimits;
+    if (!(c.pi_kp[i] > 0) || !(c.pi_ki[i] >= 0) || !finite(c.pi_kp[i] + c.pi_ki[i])) return FirmwareConfigError::BadLimits;
     if (c.node_id[i] < 1 || c.node_id[i] > 127 || !(c.counts_per_metre[i] > 0) || !finite(c.offset_m[i]))
       return FirmwareConfigError::BadDrives;
     for (int j = 0; j < i; ++j) {
@@ -45,10 +46,27 @@ FirmwareConfigError validate(const FirmwareConfig& c) {
     }
   }
   if (!(c.max_leg_velocity > 0) || !finite(c.max_leg_velocity)) return FirmwareConfigError::BadLimits;
+  if (!(c.homing_speed > 0) || !(c.homing_speed <= 1)) return FirmwareConfigError::BadLimits;
   if (c.drive_heartbeat_ms == 0) return FirmwareConfigError::BadDrives;
   if (!(c.ts > 0) || c.ts > 1.0 || c.bitrate == 0 || c.telemetry_divider == 0) return FirmwareConfigError::BadRate;
   if (!(bus_load(c) <= c.bus_load_limit)) return FirmwareConfigError::BusOverload;
   return FirmwareConfigError::None;
+}
+
+Geometry<double> geometry(const FirmwareConfig& c) {
+  Geometry<double> g;
+  for (int i = 0; i < kLegs; ++i) {
+    g.base_joints[size_t(i)] = Vector3<double>(c.base_joints[i][0], c.base_joints[i][1], c.base_joints[i][2]);
+    g.platform_joints[size_t(i)] =
+        Vector3<double>(c.platform_joints[i][0], c.platform_joints[i][1], c.platform_joints[i][2]);
+    g.home(i) = c.home[i];
+  }
+  g.leg_min = c.leg_min;
+  g.leg_max = c.leg_max;
+  g.base_joint_min_cos = c.base_joint_min_cos;
+  g.platform_joint_min_cos = c.platform_joint_min_cos;
+  g.max_condition = c.max_condition;
+  return g;
 }
 
 }  // namespace sixdof

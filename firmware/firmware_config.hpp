@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdint>
 
+#include "platform/geometry.hpp"
+
 namespace sixdof {
 
 struct FirmwareConfig {
@@ -33,12 +35,15 @@ struct FirmwareConfig {
   double bus_load_limit = 0.5;                     ///< refuse rates whose computed load exceeds this
   uint32_t supervisor_heartbeat_timeout_ms = 200;  ///< 0: not supervised
   uint8_t telemetry_divider = 1;                   ///< pose/status telemetry every n-th cycle
+  // The PI baseline (Vr = kp·e + ki·∫e per axis) and homing.
+  double pi_kp[6] = {}, pi_ki[6] = {};  ///< 1/s, 1/s²
+  double homing_speed = 0.2;            ///< fraction of the motion limits that homing moves at, (0, 1]
 };
 
 enum class FirmwareConfigError : uint8_t {
   None,
   BadGeometry,  ///< leg limits, condition or joints not finite/ordered
-  BadLimits,    ///< a motion limit not positive and finite
+  BadLimits,    ///< a motion limit, PI gain or the homing speed not positive and finite
   BadDrives,    ///< node-ids not 1..127 and distinct, scaling not positive
   BadRate,      ///< ts not in (0, 1] s, bitrate not positive
   BusOverload,  ///< the cycle's frames exceed bus_load_limit at this rate
@@ -58,5 +63,8 @@ double bits_per_cycle(const FirmwareConfig& c);
 inline double bus_load(const FirmwareConfig& c) { return bits_per_cycle(c) / (c.ts * double(c.bitrate)); }
 
 FirmwareConfigError validate(const FirmwareConfig& c);
+
+/// The platform geometry the configuration describes (joints, leg and joint limits, home).
+Geometry<double> geometry(const FirmwareConfig& c);
 
 }  // namespace sixdof

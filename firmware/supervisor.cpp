@@ -64,6 +64,8 @@ const char* to_string(Reason r) {
       return "singular_pose";
     case Reason::ResetCommanded:
       return "reset_commanded";
+    case Reason::StreamTimeout:
+      return "stream_timeout";
   }
   return "unknown";
 }
@@ -143,9 +145,9 @@ Refusal Supervisor::start_move(uint64_t now) {
   return Refusal::None;
 }
 
-Refusal Supervisor::stop(uint64_t now) {
+Refusal Supervisor::stop(uint64_t now, Reason reason) {
   if (state_ == SupervisorState::Running) {
-    go(SupervisorState::Stopping, Reason::StopCommanded, now);
+    go(SupervisorState::Stopping, reason, now);
     return Refusal::None;
   }
   return state_ == SupervisorState::Idle || state_ == SupervisorState::Stopping ? Refusal::None : Refusal::WrongState;

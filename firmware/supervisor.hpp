@@ -35,6 +35,7 @@ enum class Reason : uint8_t {
   FkFailed,
   SingularPose,
   ResetCommanded,
+  StreamTimeout,  ///< a stream of set-points stopped arriving
 };
 
 const char* to_string(SupervisorState s);
@@ -75,7 +76,7 @@ class Supervisor {
   Refusal arm(uint64_t now);
   Refusal disarm(uint64_t now);
   Refusal start_move(uint64_t now);
-  Refusal stop(uint64_t now);
+  Refusal stop(uint64_t now, Reason reason = Reason::StopCommanded);
   void estop(uint64_t now);  ///< always accepted
   Refusal reset(uint64_t now);
 

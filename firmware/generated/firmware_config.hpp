@@ -104,6 +104,19 @@ inline FirmwareConfig default_firmware_config() {
   c.bus_load_limit = 0.5;
   c.supervisor_heartbeat_timeout_ms = 200;
   c.telemetry_divider = 5;
+  c.pi_kp[0] = 70;
+  c.pi_kp[1] = 70;
+  c.pi_kp[2] = 70;
+  c.pi_kp[3] = 70;
+  c.pi_kp[4] = 70;
+  c.pi_kp[5] = 70;
+  c.pi_ki[0] = 5;
+  c.pi_ki[1] = 5;
+  c.pi_ki[2] = 5;
+  c.pi_ki[3] = 5;
+  c.pi_ki[4] = 5;
+  c.pi_ki[5] = 5;
+  c.homing_speed = 0.20000000000000001;
   return c;
 }
 

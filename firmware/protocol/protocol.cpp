@@ -84,7 +84,8 @@ constexpr ValueDef kFaultValues[] = {{0, "None"},
                                      {9, "Overrun"},
                                      {10, "BusOff"},
                                      {11, "EStop"},
-                                     {12, "ConfigInvalid"}};
+                                     {12, "ConfigInvalid"},
+                                     {13, "HomingFailed"}};
 constexpr ValueDef kControllerValues[] = {{0, "Mpc"}, {1, "Pi"}};
 
 constexpr SignalDef kEStopSignals[] = {enumerated("Reason", 0, 8, kEStopReasonValues),

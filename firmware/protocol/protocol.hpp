@@ -169,6 +169,7 @@ enum class FaultCode : uint8_t {
   BusOff = 10,
   EStop = 11,
   ConfigInvalid = 12,
+  HomingFailed = 13,  ///< the platform could not be brought to the home pose
 };
 
 enum class ControllerType : uint8_t { Mpc = 0, Pi = 1 };

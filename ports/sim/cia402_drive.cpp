@@ -141,7 +141,7 @@ void Cia402Drive::power_on(uint64_t now_us) {
   boot_at_us_ = now_us + config_.boot_delay_us;
   if (axis_ != nullptr) {
     const DriveAxis::Sample s = axis_->sync(now_us);
-    position_counts_ = to_counts(s.position_m - config_.position_offset_m);
+    position_counts_ = to_counts(s.position_m + encoder_error_m_ - config_.position_offset_m);
     velocity_counts_ = to_counts(s.velocity_mps);
   }
 }
@@ -223,7 +223,7 @@ void Cia402Drive::tick(uint64_t now_us) {
   if (state_ == Cia402State::FaultReactionActive && fault_ramp_) {
     if (axis_ != nullptr) {
       const DriveAxis::Sample s = axis_->sync(now_us_);
-      position_counts_ = to_counts(s.position_m - config_.position_offset_m);
+      position_counts_ = to_counts(s.position_m + encoder_error_m_ - config_.position_offset_m);
       velocity_counts_ = to_counts(s.velocity_mps);
     }
     fault_ramp_to(now_us_);
@@ -374,7 +374,7 @@ void Cia402Drive::on_sync(const CanFrame& f) {
   last_sync_us_ = t;
   if (axis_ != nullptr) {
     const DriveAxis::Sample s = axis_->sync(t);
-    position_counts_ = to_counts(s.position_m - config_.position_offset_m);
+    position_counts_ = to_counts(s.position_m + encoder_error_m_ - config_.position_offset_m);
     velocity_counts_ = to_counts(s.velocity_mps);
   }
   ++sync_count_;

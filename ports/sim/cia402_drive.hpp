@@ -203,6 +203,8 @@ class Cia402Drive {
   void drop_tpdo(bool on) { drop_tpdo_ = on; }
   void set_sdo_mute(bool on) { sdo_mute_ = on; }
   void reject_mode_9(bool on);
+  /// An encoder fault: the position actual reported from now on is off by this many metres.
+  void set_encoder_error(double metres) { encoder_error_m_ = metres; }
 
   NmtState nmt_state() const { return nmt_; }
   Cia402State state() const { return state_; }
@@ -297,6 +299,7 @@ class Cia402Drive {
   int32_t position_counts_ = 0;
   int32_t velocity_counts_ = 0;
   double setpoint_ = 0;
+  double encoder_error_m_ = 0;  ///< set_encoder_error()
   uint8_t rpdo_pending_[8] = {};
   bool rpdo_has_pending_ = false;
   bool rpdo_length_error_ = false;

@@ -11,6 +11,7 @@
 #include "firmware/canopen.hpp"
 #include "firmware/drive_master.hpp"
 #include "ports/sim/simulated_platform.hpp"
+#include "tests/support/recording_bus.hpp"
 #include "tests/support/test_config.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -20,34 +21,6 @@ using hal::CanFrame;
 using hal::CanResult;
 
 namespace {
-
-/// The controller's bus as the master sees it, recording every frame sent with the master's state at that moment.
-class RecordingBus final : public hal::CanBus {
- public:
-  struct Sent {
-    CanFrame frame;
-    MasterState state;
-    uint64_t time_us;
-  };
-  explicit RecordingBus(hal::CanBus& inner) : inner_(inner) {}
-  CanResult send(const CanFrame& f) override {
-    const CanResult r = inner_.send(f);
-    if (r == CanResult::Ok && master != nullptr) sent.push_back({f, master->state(), *now});
-    return r;
-  }
-  CanResult receive(CanFrame* f) override { return inner_.receive(f); }
-  hal::CanBusState state() const override { return inner_.state(); }
-  hal::CanErrorCounters error_counters() const override { return inner_.error_counters(); }
-  CanResult set_filters(const hal::CanFilter* f, size_t n) override { return inner_.set_filters(f, n); }
-  CanResult recover() override { return inner_.recover(); }
-
-  const DriveMaster* master = nullptr;
-  const uint64_t* now = nullptr;
-  std::vector<Sent> sent;
-
- private:
-  hal::CanBus& inner_;
-};
 
 sim::SimulatedPlatformParams platform_params(const PlatformConfig& c) {
   sim::SimulatedPlatformParams p = sim::default_platform_params();
@@ -78,7 +51,7 @@ constexpr uint64_t kBringUpLimitUs = 500000;  ///< boot + configuration + enable
 TEST_GROUP(DriveBringUp) {
   const PlatformConfig& config = test::default_config();
   sim::SimulatedPlatform platform{platform_params(config)};
-  RecordingBus bus{platform.controller_bus()};
+  test::RecordingBus bus{platform.controller_bus()};
   DriveMaster master{bus, master_config(config)};
   uint64_t period_us = 0;
   uint64_t t = 0;
@@ -92,7 +65,7 @@ TEST_GROUP(DriveBringUp) {
     }
     period_us = uint64_t(std::lround(config.control.ts * 1e6));
     CHECK_EQUAL(int(sim::ResetStatus::Ok), int(platform.reset(config.geometry, config.geometry.home, 0)));
-    bus.master = &master;
+    bus.tag = [this] { return int(master.state()); };
     bus.now = &t;
   }
 
@@ -147,8 +120,8 @@ TEST_GROUP(DriveBringUp) {
     CHECK_TRUE(master.state() == MasterState::Fault);
     int rpdos = 0;
     for (size_t i = 0; i < bus.sent.size(); ++i) {
-      const RecordingBus::Sent& s = bus.sent[i];
-      if ((s.frame.id & 0x780) != canopen::kRpdo1Base || s.state != MasterState::Fault) continue;
+      const test::RecordingBus::Sent& s = bus.sent[i];
+      if ((s.frame.id & 0x780) != canopen::kRpdo1Base || MasterState(s.tag) != MasterState::Fault) continue;
       ++rpdos;
       CHECK_EQUAL(0u, canopen::get_u32(s.frame.data + 2));
       const uint16_t cw = canopen::get_u16(s.frame.data);

@@ -1,11 +1,15 @@
 // The control period allocates nothing. This executable is linked with
 // -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc, so every heap request from its
 // own code, Eigen and CppUTest's operator new is counted; the window around the
-// cycle must see none. (The firmware App's whole cycle joins this test when it exists.)
+// cycle must see none: the controller with the drive master alone, and the
+// firmware App's whole cycle on the simulated drives with commands and faults.
 #include <atomic>
 #include <cstdlib>
 
+#include "firmware/app.hpp"
+#include "firmware/default_image.hpp"
 #include "firmware/drive_master.hpp"
+#include "ports/sim/simulated_platform.hpp"
 #include "platform/workspace_controller.hpp"
 #include "tests/support/test_config.hpp"
 #include "tools/common/mpr_fit.hpp"
@@ -116,4 +120,68 @@ TEST(NoAllocation, ControlPeriodAndDriveTrafficAllocateNothing) {
   settings.kind = ControllerKind::Pi;
   for (int k = 0; k < 200; ++k) ctl.step(settings, lengths, Vector6<float>::Zero(), 8.0f + 0.004f * float(k));
   CHECK_EQUAL(before, long(g_allocations));
+}
+
+TEST(NoAllocation, TheAppsWholeCycleAllocatesNothing) {
+  const AppImage image = default_image();
+  const Geometry<double> g = geometry(image.config);
+  sim::SimulatedPlatformParams p = sim::default_platform_params();
+  p.first_node_id = image.config.node_id[0];
+  for (int i = 0; i < sim::kDrives; ++i) p.position_offset_m[i] = image.config.offset_m[i];
+  static sim::SimulatedPlatform platform(p);
+  sim::SimCanEndpoint* supervisor = platform.network().attach();
+  CHECK_TRUE(platform.reset(g, g.home, 0) == sim::ResetStatus::Ok);
+  static App app(platform.controller_bus(), image);
+  hal::CanFrame f;
+  auto command = [&](const auto& m) {
+    protocol::encode(m, &f);
+    supervisor->send(f);
+  };
+  uint64_t t = 0;
+  uint8_t counter = 0;
+  auto run = [&](double seconds) {
+    for (const uint64_t end = t + uint64_t(seconds * 1e6); t < end;) {
+      t += 4000;
+      platform.step(t);
+      app.poll(t);
+      app.tick(t);
+      if (t % 48000 == 0) command(protocol::SupervisorHeartbeat{counter++});
+      while (supervisor->receive(&f) == hal::CanResult::Ok) {
+      }
+    }
+  };
+  SupervisorState reached[4];
+
+  const long before = g_allocations;
+  app.start(0);
+  run(1.0);  // bring-up and homing
+  reached[0] = app.supervisor().state();
+  command(protocol::ModeCommand{protocol::ModeCommandCode::Arm, counter++});
+  command(protocol::MoveTargetPosition{0.03f, -0.02f, float(g.home(2)) + 0.02f, 1});
+  command(protocol::MoveTargetOrientation{0.05f, -0.04f, 0.06f, 1});
+  command(protocol::MoveExecute{1, protocol::MotionProfile::SCurve, 1.0f, 1.0f, 1.0f});
+  run(0.2);
+  reached[1] = app.supervisor().state();
+  run(2.0);
+  command(protocol::ModeCommand{protocol::ModeCommandCode::SelectPi, counter++});
+  for (uint8_t k = 0; k < 100; ++k) {  // a stream with PI
+    command(protocol::StreamSetpointPosition{0.03f - 0.0002f * k, -0.02f, float(g.home(2)) + 0.02f, k});
+    command(protocol::StreamSetpointOrientation{0.05f, -0.04f, 0.06f, k});
+    run(0.004);
+  }
+  reached[2] = app.supervisor().state();
+  const bool streamed = app.streaming();
+  command(protocol::EStop{protocol::EStopReason::OperatorButton, 0});
+  run(0.1);
+  reached[3] = app.supervisor().state();
+  command(protocol::ModeCommand{protocol::ModeCommandCode::ResetFault, counter++});
+  run(1.0);
+  const long during = long(g_allocations) - before;
+
+  CHECK_EQUAL(0L, during);
+  CHECK_TRUE(reached[0] == SupervisorState::Idle);
+  CHECK_TRUE(reached[1] == SupervisorState::Running);
+  CHECK_TRUE(reached[2] == SupervisorState::Running && streamed);
+  CHECK_TRUE(reached[3] == SupervisorState::EStop);
+  CHECK_TRUE(app.supervisor().state() == SupervisorState::Homing || app.supervisor().state() == SupervisorState::Idle);
 }

@@ -338,7 +338,7 @@ TEST(ProtocolDbc, IdentifiersDlcsAndEnumsMatchTheHeader) {
   const MessageDef* ack = message_def(MessageKind::CommandAck);
   LONGS_EQUAL(static_cast<int>(AckReason::MoveIdMismatch), ack->signals[2].raw_max);
   LONGS_EQUAL(static_cast<int>(ControllerState::EStop), message_def(MessageKind::Status)->signals[0].raw_max);
-  LONGS_EQUAL(static_cast<int>(FaultCode::ConfigInvalid), message_def(MessageKind::Status)->signals[1].raw_max);
+  LONGS_EQUAL(static_cast<int>(FaultCode::HomingFailed), message_def(MessageKind::Status)->signals[1].raw_max);
   LONGS_EQUAL(static_cast<int>(ModeCommandCode::Stop), message_def(MessageKind::ModeCommand)->signals[0].raw_max);
   LONGS_EQUAL(static_cast<int>(ModeCommandCode::Arm), message_def(MessageKind::ModeCommand)->signals[0].raw_min);
   // E-stop has the lowest identifier of all (highest priority), all inside 0x010-0x07F.
@@ -599,7 +599,7 @@ TEST(ProtocolRoundTrip, EnumsAndFlags) {
     LONGS_EQUAL(0x02B, d.acked_id);
   }
   for (int st = 0; st <= 9; ++st) {
-    for (int fc = 0; fc <= 12; ++fc) {
+    for (int fc = 0; fc <= 13; ++fc) {
       Status s;
       s.state = static_cast<ControllerState>(st);
       s.fault = static_cast<FaultCode>(fc);
@@ -610,7 +610,7 @@ TEST(ProtocolRoundTrip, EnumsAndFlags) {
       s.limit_active = fc & 2;
       s.heartbeat_ok = fc & 4;
       s.move_id = static_cast<uint8_t>(st * 25);
-      s.fault_node = static_cast<uint8_t>(fc * 10);
+      s.fault_node = static_cast<uint8_t>(fc * 9);
       s.counter = static_cast<uint8_t>(st * fc);
       Status d;
       LONGS_EQUAL(Result::Ok, encode(s, &f));
@@ -841,7 +841,7 @@ TEST(ProtocolEncodeRange, EnumsOutsideTheirTablesAndInconsistentAck) {
   s.state = static_cast<ControllerState>(10);
   LONGS_EQUAL(Result::BadValue, encode(s, &f));
   s = Status{};
-  s.fault = static_cast<FaultCode>(13);
+  s.fault = static_cast<FaultCode>(14);
   LONGS_EQUAL(Result::BadValue, encode(s, &f));
   s = Status{};
   s.controller = static_cast<ControllerType>(2);

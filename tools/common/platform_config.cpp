@@ -148,7 +148,8 @@ PlatformConfig load_platform_config(const std::string& path) {
 
   const toml::table& control = r.table("control", false);
   r.only_keys(control, "[control]",
-              {"ts", "bitrate", "bus_load_limit", "supervisor_heartbeat_timeout_ms", "telemetry_divider"});
+              {"ts", "bitrate", "bus_load_limit", "supervisor_heartbeat_timeout_ms", "telemetry_divider", "pi_kp",
+               "pi_ki", "homing_speed"});
   if (control.get("ts")) c.control.ts = r.positive(control, "control", "ts");
   if (c.control.ts > 1.0) r.fail("[control] ts", "must be at most 1 s");
   c.control.bitrate = integer(control, "control", "bitrate", 10000, 1000000, c.control.bitrate);
@@ -156,6 +157,14 @@ PlatformConfig load_platform_config(const std::string& path) {
   c.control.supervisor_heartbeat_timeout_ms = integer(control, "control", "supervisor_heartbeat_timeout_ms", 0,
                                                       60000, c.control.supervisor_heartbeat_timeout_ms);
   c.control.telemetry_divider = integer(control, "control", "telemetry_divider", 1, 255, c.control.telemetry_divider);
+  if (control.get("pi_kp")) c.control.pi_kp = r.numbers<6>(control.get("pi_kp"), "[control] pi_kp");
+  if (control.get("pi_ki")) c.control.pi_ki = r.numbers<6>(control.get("pi_ki"), "[control] pi_ki");
+  for (size_t i = 0; i < 6; ++i) {
+    if (!(c.control.pi_kp[i] > 0) || !(c.control.pi_ki[i] >= 0))
+      r.fail("[control] pi_kp, pi_ki", "kp must be positive and ki not negative");
+  }
+  if (control.get("homing_speed")) c.control.homing_speed = r.positive(control, "control", "homing_speed");
+  if (c.control.homing_speed > 1.0) r.fail("[control] homing_speed", "must be at most 1 (the [motion] limits)");
   return c;
 }
 

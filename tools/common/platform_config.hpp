@@ -49,6 +49,9 @@ struct ControlConfig {
   double bus_load_limit = 0.5;
   int supervisor_heartbeat_timeout_ms = 200;  ///< 0: not supervised
   int telemetry_divider = 5;              ///< telemetry every n-th cycle
+  std::array<double, 6> pi_kp{8, 8, 8, 8, 8, 8};  ///< the firmware's PI baseline, 1/s
+  std::array<double, 6> pi_ki{1, 1, 1, 1, 1, 1};  ///< 1/s²
+  double homing_speed = 0.2;                       ///< homing moves at this fraction of the [motion] limits
 };
 
 struct PlatformConfig {

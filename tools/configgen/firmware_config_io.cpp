@@ -21,7 +21,10 @@ FirmwareConfig firmware_config(const PlatformConfig& p) {
     c.node_id[i] = uint8_t(p.drives.node_id[size_t(i)]);
     c.counts_per_metre[i] = p.drives.counts_per_metre[size_t(i)];
     c.offset_m[i] = p.drives.offset_m[size_t(i)];
+    c.pi_kp[i] = p.control.pi_kp[size_t(i)];
+    c.pi_ki[i] = p.control.pi_ki[size_t(i)];
   }
+  c.homing_speed = p.control.homing_speed;
   c.leg_min = g.leg_min;
   c.leg_max = g.leg_max;
   c.base_joint_min_cos = g.base_joint_min_cos;
@@ -75,7 +78,10 @@ std::string firmware_config_header(const FirmwareConfig& c, const std::string& o
     << "  c.ts = " << num(c.ts) << ";\n  c.bitrate = " << c.bitrate << ";\n"
     << "  c.bus_load_limit = " << num(c.bus_load_limit) << ";\n"
     << "  c.supervisor_heartbeat_timeout_ms = " << c.supervisor_heartbeat_timeout_ms << ";\n"
-    << "  c.telemetry_divider = " << int(c.telemetry_divider) << ";\n"
+    << "  c.telemetry_divider = " << int(c.telemetry_divider) << ";\n";
+  row("pi_kp", c.pi_kp, 6);
+  row("pi_ki", c.pi_ki, 6);
+  o << "  c.homing_speed = " << num(c.homing_speed) << ";\n"
     << "  return c;\n}\n\n}  // namespace sixdof::generated\n";
   return o.str();
 }
