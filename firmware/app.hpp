@@ -58,7 +58,7 @@ struct MotionTolerances {
   float velocity = 5e-3f;   ///< m/s
   float rate = 0.02f;       ///< rad/s
   float settle_s = 2.0f;    ///< after the planned end: a move ends anyway (not in position), homing fails
-  float stream_timeout_s = 0.1f;  ///< a stream without a new set-point this long is stopped
+  float stream_timeout_s = 0.1f;  ///< a stream whose set-points stop arriving this long is stopped
 };
 
 /// Moves, and homing are planned within these fractions of the [motion] limits,

@@ -40,8 +40,8 @@ target_link_libraries(sixdof-gaingen PRIVATE sixdof_gaingen CLI11::CLI11)
 sixdof_warnings(sixdof-gaingen)
 add_subdirectory(bench)
 
-add_executable(sixdof-demo demo/main.cpp demo/paper_demo.cpp demo/kinematics_demo.cpp)
-target_link_libraries(sixdof-demo PRIVATE sixdof_gaingen CLI11::CLI11)
+add_executable(sixdof-demo demo/main.cpp demo/paper_demo.cpp demo/firmware_demo.cpp demo/kinematics_demo.cpp)
+target_link_libraries(sixdof-demo PRIVATE sixdof_gaingen sixdof_firmware sixdof_sim CLI11::CLI11)
 target_compile_definitions(sixdof-demo PRIVATE SIXDOF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sixdof_warnings(sixdof-demo)
 

@@ -14,7 +14,7 @@
 #include "firmware/canopen.hpp"
 #include "firmware/default_image.hpp"
 #include "ports/sim/simulated_platform.hpp"
-#include "tests/support/recording_bus.hpp"
+#include "tools/common/recording_bus.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -54,7 +54,7 @@ TEST_GROUP(App) {
   AppImage image = default_image();
   Geometry<double> geometry_ = geometry(image.config);
   sim::SimulatedPlatform platform{platform_params(image.config)};
-  test::RecordingBus bus{platform.controller_bus()};
+  RecordingBus bus{platform.controller_bus()};
   sim::SimCanEndpoint* supervisor = nullptr;  ///< the supervising computer's node
   std::unique_ptr<App> app;
   uint64_t t = 0, period_us = 0, last_heartbeat_us = 0;
@@ -189,7 +189,7 @@ TEST_GROUP(App) {
     const SupervisorState latched = state();
     run_for(0.6);
     CHECK_TRUE(state() == latched);
-    for (const test::RecordingBus::Sent& s : bus.sent) {
+    for (const RecordingBus::Sent& s : bus.sent) {
       if (s.time_us < detected || (s.frame.id & 0x780) != canopen::kRpdo1Base) continue;
       CHECK_EQUAL(0u, canopen::get_u32(s.frame.data + 2));
       CHECK_EQUAL(canopen::kCwQuickStop, canopen::get_u16(s.frame.data));
@@ -408,7 +408,7 @@ TEST(App, CorruptGainTableIsRefusedAtBootForGood) {
   // No reset helps; no drive was ever started, no RPDO ever sent.
   CHECK_TRUE(mode(protocol::ModeCommandCode::ResetFault) == AckReason::WrongState);
   check_no_motion_afterwards();
-  for (const test::RecordingBus::Sent& s : bus.sent) CHECK_TRUE((s.frame.id & 0x780) != canopen::kRpdo1Base);
+  for (const RecordingBus::Sent& s : bus.sent) CHECK_TRUE((s.frame.id & 0x780) != canopen::kRpdo1Base);
   for (int i = 0; i < 6; ++i) CHECK_TRUE(platform.drive(i).state() != sim::Cia402State::OperationEnabled);
 }
 

@@ -11,7 +11,7 @@
 #include "firmware/canopen.hpp"
 #include "firmware/drive_master.hpp"
 #include "ports/sim/simulated_platform.hpp"
-#include "tests/support/recording_bus.hpp"
+#include "tools/common/recording_bus.hpp"
 #include "tests/support/test_config.hpp"
 
 #include <CppUTest/TestHarness.h>
@@ -51,7 +51,7 @@ constexpr uint64_t kBringUpLimitUs = 500000;  ///< boot + configuration + enable
 TEST_GROUP(DriveBringUp) {
   const PlatformConfig& config = test::default_config();
   sim::SimulatedPlatform platform{platform_params(config)};
-  test::RecordingBus bus{platform.controller_bus()};
+  RecordingBus bus{platform.controller_bus()};
   DriveMaster master{bus, master_config(config)};
   uint64_t period_us = 0;
   uint64_t t = 0;
@@ -120,7 +120,7 @@ TEST_GROUP(DriveBringUp) {
     CHECK_TRUE(master.state() == MasterState::Fault);
     int rpdos = 0;
     for (size_t i = 0; i < bus.sent.size(); ++i) {
-      const test::RecordingBus::Sent& s = bus.sent[i];
+      const RecordingBus::Sent& s = bus.sent[i];
       if ((s.frame.id & 0x780) != canopen::kRpdo1Base || MasterState(s.tag) != MasterState::Fault) continue;
       ++rpdos;
       CHECK_EQUAL(0u, canopen::get_u32(s.frame.data + 2));

@@ -1,5 +1,5 @@
-// The two demos of sixdof-demo: the paper's experiment (the default) and the
-// kinematics walk-through.
+// The demos of sixdof-demo: the paper's experiment followed by the closed loop
+// through the firmware App (the default), and the kinematics walk-through.
 #pragma once
 
 #include <CLI/CLI.hpp>
@@ -29,5 +29,8 @@ struct PaperDemoOptions {
 };
 void add_paper_demo_options(CLI::App& app, PaperDemoOptions& options);
 int run_paper_demo(const PaperDemoOptions& options);
+
+/// The closed loop through the firmware App on simulated drives, and the fault table; writes into out.
+int run_firmware_demo(const std::string& out);
 
 }  // namespace sixdof

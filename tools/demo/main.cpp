@@ -1,5 +1,6 @@
 // sixdof-demo: the main job of `tools/sixdof demo`.
-//   sixdof-demo [--out DIR ...]        the paper's experiment (Table 1, MPC vs PI)
+//   sixdof-demo [--out DIR ...]        the paper's experiment (Table 1, MPC vs PI), then the
+//                                      closed loop through the firmware App and the fault table
 //   sixdof-demo kinematics [...]       the kinematics and trajectory walk-through
 #include <cstdio>
 
@@ -15,7 +16,9 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     if (app.got_subcommand("kinematics")) return sixdof::run_kinematics_demo(kinematics);
-    return sixdof::run_paper_demo(paper);
+    const int paper_result = sixdof::run_paper_demo(paper);
+    const int firmware_result = sixdof::run_firmware_demo(paper.out);
+    return paper_result != 0 ? paper_result : firmware_result;
   } catch (const sixdof::ConfigError& e) {
     std::fprintf(stderr, "sixdof-demo: %s\n", e.what());
     return 2;

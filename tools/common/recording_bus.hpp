@@ -1,4 +1,4 @@
-// A CAN bus decorator for tests: forwards everything to the real bus and
+// A CAN bus decorator for tests and demos: forwards everything to the real bus and
 // records each frame sent successfully, with the time and a tag the test
 // chooses (for example the master's or the supervisor's state at that moment).
 #pragma once
@@ -9,7 +9,7 @@
 
 #include "hal/can_bus.hpp"
 
-namespace sixdof::test {
+namespace sixdof {
 
 class RecordingBus final : public hal::CanBus {
  public:
@@ -38,4 +38,4 @@ class RecordingBus final : public hal::CanBus {
   hal::CanBus& inner_;
 };
 
-}  // namespace sixdof::test
+}  // namespace sixdof
