@@ -23,8 +23,6 @@ const char* to_string(BootError e) {
   return "unknown";
 }
 
-namespace {
-
 DriveMasterConfig drive_master_config(const FirmwareConfig& c) {
   DriveMasterConfig m;
   for (int i = 0; i < kDrives; ++i) {
@@ -36,6 +34,22 @@ DriveMasterConfig drive_master_config(const FirmwareConfig& c) {
   m.heartbeat_timeout_us = 3u * 1000u * c.drive_heartbeat_ms;  // three producer periods
   return m;
 }
+
+ControllerSettings<float> controller_settings(const FirmwareConfig& c, const GainTable& table) {
+  ControllerSettings<float> s;
+  s.ts = float(c.ts);
+  s.kind = ControllerKind::Mpc;
+  s.law = VelocityLaw::Paper;
+  s.max_leg_velocity = float(c.max_leg_velocity);
+  for (int i = 0; i < kAxes; ++i) {
+    s.limits[i] = CommandLimits<float>{float(c.max_velocity[i]), float(c.max_acceleration[i])};
+    s.mpc[i] = table.axis[i].row;
+    s.pi[i] = PiGains<float>{float(c.pi_kp[i]), float(c.pi_ki[i])};
+  }
+  return s;
+}
+
+namespace {
 
 bool all_below(const Vector6<float>& v, float linear, float angular) {
   for (int i = 0; i < kAxes; ++i) {
@@ -84,15 +98,7 @@ bool App::check_image() {
     return false;
   }
   geometry_ = geometry(c).cast<float>();
-  settings_.ts = float(c.ts);
-  settings_.kind = ControllerKind::Mpc;
-  settings_.law = VelocityLaw::Paper;
-  settings_.max_leg_velocity = float(c.max_leg_velocity);
-  for (int i = 0; i < kAxes; ++i) {
-    settings_.limits[i] = CommandLimits<float>{float(c.max_velocity[i]), float(c.max_acceleration[i])};
-    settings_.mpc[i] = table.axis[i].row;
-    settings_.pi[i] = PiGains<float>{float(c.pi_kp[i]), float(c.pi_ki[i])};
-  }
+  settings_ = controller_settings(c, table);
   return true;
 }
 

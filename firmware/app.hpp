@@ -84,6 +84,12 @@ struct CycleStatistics {
   float bus_load = 0;           ///< measured over the last telemetry window, 0..1
 };
 
+/// The drive master's configuration the App derives from the firmware configuration.
+DriveMasterConfig drive_master_config(const FirmwareConfig& c);
+/// The controller settings the App runs with: the configuration's period, command limits and PI
+/// gains, the table's MPC rows, the paper's velocity law (eq. 15), MPC selected.
+ControllerSettings<float> controller_settings(const FirmwareConfig& c, const GainTable& table);
+
 class App {
  public:
   App(hal::CanBus& bus, const AppImage& image, const hal::Clock* clock = nullptr, hal::Watchdog* watchdog = nullptr,

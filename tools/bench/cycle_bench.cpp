@@ -43,6 +43,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "tools/bench/report.hpp"
 #include "firmware/app.hpp"
 #include "firmware/canopen.hpp"
 #include "firmware/default_image.hpp"
@@ -92,15 +93,6 @@ const char* const kParts[] = {"cycle", "fk",     "jacobian", "reference", "mpc",
 
 volatile float g_sink;  // every timed body stores a result here, so that none of it is optimised away
 
-std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string format(const char* fmt, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
 
 enum class Phase : uint8_t { Mpc, Pi, Stream };
 const char* key(Phase p) { return p == Phase::Mpc ? "mpc" : p == Phase::Pi ? "pi" : "stream"; }
@@ -138,18 +130,6 @@ sim::SimulatedPlatformParams platform_params(const FirmwareConfig& c) {
   return p;
 }
 
-/// The App's DriveMaster configuration (as app.cpp derives it from the firmware configuration).
-DriveMasterConfig master_config(const FirmwareConfig& c) {
-  DriveMasterConfig m;
-  for (int i = 0; i < kDrives; ++i) {
-    m.drives[i].node_id = c.node_id[i];
-    m.drives[i].counts_per_metre = c.counts_per_metre[i];
-    m.drives[i].offset_m = c.offset_m[i];
-  }
-  m.heartbeat_ms = c.drive_heartbeat_ms;
-  m.heartbeat_timeout_us = 3u * 1000u * c.drive_heartbeat_ms;
-  return m;
-}
 
 /// The controller settings the App runs with (as App::check_image builds them).
 ControllerSettings<float> controller_settings(const AppImage& image) {
@@ -157,17 +137,7 @@ ControllerSettings<float> controller_settings(const AppImage& image) {
   GainTable table;
   if (parse_gain_table(image.gain_table, image.gain_table_bytes, &table) != GainTableError::None)
     throw std::runtime_error("the default image's gain table does not parse");
-  ControllerSettings<float> s;
-  s.ts = float(c.ts);
-  s.kind = ControllerKind::Mpc;
-  s.law = VelocityLaw::Paper;
-  s.max_leg_velocity = float(c.max_leg_velocity);
-  for (int i = 0; i < kAxes; ++i) {
-    s.limits[i] = CommandLimits<float>{float(c.max_velocity[i]), float(c.max_acceleration[i])};
-    s.mpc[i] = table.axis[i].row;
-    s.pi[i] = PiGains<float>{float(c.pi_kp[i]), float(c.pi_ki[i])};
-  }
-  return s;
+  return sixdof::controller_settings(c, table);
 }
 
 /// Frames a drive sends (EMCY, TPDOs, SDO responses, heartbeat): what the App's DriveMaster is fed.
@@ -491,7 +461,7 @@ class Parts {
         geometry_(s.geometry_d().cast<float>()),
         settings_(controller_settings(s.image())),
         probe_platform_(std::make_unique<sim::SimulatedPlatform>(platform_params(s.image().config))),
-        probe_(std::make_unique<DriveMaster>(probe_bus_, master_config(s.image().config))) {
+        probe_(std::make_unique<DriveMaster>(probe_bus_, drive_master_config(s.image().config))) {
     for (size_t k = 0; k < s.records().size(); ++k) {
       const Record& r = s.records()[k];
       if (r.measured) measured_[int(r.phase)].push_back(k);
@@ -926,14 +896,6 @@ Instructions run_callgrind(const Options& o) {
 
 // ---- the report ---------------------------------------------------------------------------------
 
-void print_rule(const std::string& header) {
-  std::string rule(header.size(), '-');
-  for (size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == '|') rule[i] = '+';
-    if (i < 2) rule[i] = ' ';
-  }
-  std::printf("%s\n%s\n", header.c_str(), rule.c_str());
-}
 
 std::string num(double v, const char* fmt = "%.0f") { return std::isfinite(v) ? format(fmt, v) : std::string("-"); }
 

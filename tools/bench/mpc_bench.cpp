@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "tools/bench/report.hpp"
 #include "platform/mpc.hpp"
 #include "platform/random.hpp"
 #include "tools/bench/mpc_online.hpp"
@@ -234,25 +235,7 @@ Part1Row run_part1(int n, double ts, const Axis (&axes)[kAxes6], const Cases& c,
   return out;
 }
 
-/// A printed table: a header, a rule with '+' under every '|', rows.
-void print_rule(const std::string& header) {
-  std::string rule(header.size(), '-');
-  for (size_t i = 0; i < header.size(); ++i) {
-    if (header[i] == '|') rule[i] = '+';
-    if (i < 2) rule[i] = ' ';
-  }
-  std::printf("%s\n%s\n", header.c_str(), rule.c_str());
-}
 
-std::string format(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-std::string format(const char* fmt, ...) {
-  char buf[512];
-  va_list args;
-  va_start(args, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, args);
-  va_end(args);
-  return buf;
-}
 
 void part1(int repeats, int samples, const TuneConfig& config) {
   const double ts = config.scenario.ts;
