@@ -32,6 +32,7 @@ DriveMasterConfig drive_master_config(const FirmwareConfig& c) {
   }
   m.heartbeat_ms = c.drive_heartbeat_ms;
   m.heartbeat_timeout_us = 3u * 1000u * c.drive_heartbeat_ms;  // three producer periods
+  m.consumer_heartbeat_ms = uint16_t(3u * c.drive_heartbeat_ms);  // the drives' view of the master, the same
   return m;
 }
 
@@ -103,8 +104,9 @@ bool App::check_image() {
 }
 
 void App::start(uint64_t now) {
-  ts_us_ = uint64_t(std::llround(image_.config.ts * 1e6));
+  now = monotonic(now);
   const bool ok = check_image();
+  if (config_error_ == FirmwareConfigError::None) ts_us_ = uint64_t(std::llround(image_.config.ts * 1e6));
   supervisor_.boot_checked(boot_error_ != BootError::GainTableInvalid && boot_error_ != BootError::GainTablePeriod,
                            boot_error_ != BootError::ConfigInvalid && boot_error_ != BootError::MprTableInvalid, now);
   if (ok) master_.start(now);
@@ -121,6 +123,7 @@ void App::start(uint64_t now) {
 
 void App::tick(uint64_t now) {
   const uint64_t started = clock_ != nullptr ? clock_->now_us() : 0;
+  now = monotonic(now);
 
   // 1. The bus and the six drives: bus state, timeouts, SDO steps, heartbeats (the frames came in poll()).
   const hal::CanBusState bus_state = bus_.state();
@@ -177,6 +180,9 @@ void App::control(uint64_t now) {
   const bool drives_ready = master_.state() == MasterState::Operational && !master_.halted();
   if (!supervisor_.motion_allowed() || !drives_ready) {
     for (int i = 0; i < kDrives; ++i) master_.set_leg_velocity(i, 0.0);
+    in_position_ = false;  // Status reports nothing stale while nothing is controlled
+    cycle_.saturated = 0;
+    cycle_.leg_speed_limited = false;
     return;
   }
   // A cycle without every TPDO1 repeats the previous set-points; the master faults at the second.
@@ -213,7 +219,7 @@ void App::start_homing(const Vector6<float>& lengths, uint64_t now) {
   const auto limits = planning_limits(image_.config, k, k, k);
   Trajectory<float> path;
   if (path.plan(fk.pose, geometry_.home, limits, ProfileShape::Trapezoidal) != PlanError::None ||
-      check_path(path) != protocol::AckReason::None) {
+      check_path(path, false) != protocol::AckReason::None) {
     return supervisor_.homing_finished(false, now);
   }
   controller_.follow(path, 0.0f);
@@ -233,6 +239,8 @@ void App::track_progress(uint64_t now) {
     case SupervisorState::Homing:
       if (t >= end && in_position_) {
         supervisor_.homing_finished(true, now);
+        controller_.hold(target_);  // Idle: hold home; restart the clock so it never grows large
+        begin_motion(now);
       } else if (t > end + tol.settle_s) {
         supervisor_.homing_finished(false, now);
       }
@@ -248,7 +256,7 @@ void App::track_progress(uint64_t now) {
       break;
     case SupervisorState::Stopping:
       rest_cycles_ = all_below(cycle_.pose_rate, tol.velocity, tol.rate) ? rest_cycles_ + 1 : 0;
-      if (rest_cycles_ >= 5) {
+      if (rest_cycles_ >= 5 || t > tol.settle_s) {  // at rest, or holding the stop pose for settle_s
         supervisor_.stopped(now);
         streaming_ = false;
       }
@@ -266,12 +274,14 @@ void App::end_cycle(uint64_t now, uint64_t started) {
   }
   last_tick_us_ = now;
   if (clock_ != nullptr) {
-    const uint64_t compute = clock_->now_us() - started;
+    const uint64_t compute = clock_->now_us() - started + poll_compute_us_;
+    poll_compute_us_ = 0;
     stats_.compute_us = uint32_t(compute > 0xFFFFFFFFu ? 0xFFFFFFFFu : compute);
     if (stats_.compute_us > stats_.max_compute_us) stats_.max_compute_us = stats_.compute_us;
     if (compute > ts_us_) ++stats_.overruns;
   }
   ++stats_.cycles;
+  setpoint_since_tick_ = false;
   log_transitions();
   if (watchdog_ != nullptr) watchdog_->kick();
 }

@@ -5,7 +5,9 @@
 //     app.poll(now);   // drain received frames: commands, drive feedback
 //     app.tick(now);   // one control cycle (app.cpp, top to bottom)
 // poll() may also run more often (say, from a receive interrupt's deferred
-// handler); tick() must run once per period, right after a poll().
+// handler); tick() must run once per period, right after a poll(). Times are
+// one monotonic clock; a time earlier than one already seen (a poll stamped
+// after the period's tick time) counts as that later time.
 //
 // It owns the CiA 402 master, the supervisor, the workspace controller (float),
 // the protocol (firmware/protocol) and the cycle statistics. It validates its
@@ -147,8 +149,10 @@ class App {
   void control(uint64_t now);
   void start_homing(const Vector6<float>& lengths, uint64_t now);
   void track_progress(uint64_t now);
+  uint64_t monotonic(uint64_t now) { return now_us_ = now > now_us_ ? now : now_us_; }
   void begin_motion(uint64_t now) { motion_start_us_ = now; }
   float motion_time(uint64_t now) const { return float(double(now - motion_start_us_) * 1e-6); }
+  void forget_halves();  ///< target and stream halves: a command uses them once
   void end_cycle(uint64_t now, uint64_t started);
   void log_transitions();
   // app_commands.cpp: the protocol's commands
@@ -156,8 +160,10 @@ class App {
   protocol::AckReason on_mode(const protocol::ModeCommand& m, uint64_t now);
   protocol::AckReason on_move(const protocol::MoveExecute& m, uint64_t now);
   protocol::AckReason on_stream(uint64_t now);
-  protocol::AckReason check_pose(const Vector6<float>& pose) const;
-  protocol::AckReason check_path(const Trajectory<float>& path) const;
+  /// Workspace box (unless `box` is false: homing starts wherever the platform is), reachability,
+  /// conditioning.
+  protocol::AckReason check_pose(const Vector6<float>& pose, bool box = true) const;
+  protocol::AckReason check_path(const Trajectory<float>& path, bool box = true) const;
   Refusal stop_motion(Reason reason, uint64_t now);
   void estop(uint64_t now);
   void acknowledge(uint32_t id, protocol::AckReason reason, uint8_t tag);
@@ -203,10 +209,13 @@ class App {
   bool have_stream_position_ = false, have_stream_orientation_ = false;
   bool streaming_ = false;
   uint64_t last_setpoint_us_ = 0;
+  bool setpoint_since_tick_ = false;  ///< a second set-point in one period may not add a second step
 
   // Cycle bookkeeping and telemetry.
   CycleStatistics stats_;
-  uint64_t ts_us_ = 0;
+  uint64_t ts_us_ = 4000;
+  uint64_t now_us_ = 0;           ///< the latest time seen by poll() or tick()
+  uint64_t poll_compute_us_ = 0;  ///< poll()'s share of this cycle's compute time
   uint64_t last_tick_us_ = 0;
   uint64_t last_recover_us_ = 0;
   uint64_t telemetry_window_start_us_ = 0;

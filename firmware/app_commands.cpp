@@ -40,6 +40,8 @@ namespace {
 }  // namespace
 
 void App::poll(uint64_t now) {
+  const uint64_t started = clock_ != nullptr ? clock_->now_us() : 0;
+  now = monotonic(now);
   hal::CanFrame f;
   for (int n = 0; n < kMaxFramesPerPoll && bus_.receive(&f) == hal::CanResult::Ok; ++n) {
     if (protocol::is_estop(f)) {  // acted on whether or not it decodes
@@ -53,6 +55,12 @@ void App::poll(uint64_t now) {
       on_command(f, kind, now);
     }
   }
+  if (clock_ != nullptr) poll_compute_us_ += clock_->now_us() - started;  // counts in the cycle's compute time
+}
+
+void App::forget_halves() {
+  have_target_position_ = have_target_orientation_ = false;
+  have_stream_position_ = have_stream_orientation_ = false;
 }
 
 void App::on_command(const hal::CanFrame& f, MessageKind kind, uint64_t now) {
@@ -74,14 +82,14 @@ void App::on_command(const hal::CanFrame& f, MessageKind kind, uint64_t now) {
     }
     case MessageKind::MoveTargetPosition: {
       ++stats_.commands;
-      if (protocol::decode(f, &target_position_) != Result::Ok) return acknowledge(f.id, AckReason::Malformed, 0);
-      have_target_position_ = true;
+      have_target_position_ = protocol::decode(f, &target_position_) == Result::Ok;  // a bad frame voids the half
+      if (!have_target_position_) return acknowledge(f.id, AckReason::Malformed, 0);
       return acknowledge(f.id, AckReason::None, target_position_.move_id);
     }
     case MessageKind::MoveTargetOrientation: {
       ++stats_.commands;
-      if (protocol::decode(f, &target_orientation_) != Result::Ok) return acknowledge(f.id, AckReason::Malformed, 0);
-      have_target_orientation_ = true;
+      have_target_orientation_ = protocol::decode(f, &target_orientation_) == Result::Ok;
+      if (!have_target_orientation_) return acknowledge(f.id, AckReason::Malformed, 0);
       return acknowledge(f.id, AckReason::None, target_orientation_.move_id);
     }
     case MessageKind::MoveExecute: {
@@ -95,8 +103,8 @@ void App::on_command(const hal::CanFrame& f, MessageKind kind, uint64_t now) {
       ++stats_.commands;
       const bool position = kind == MessageKind::StreamSetpointPosition;
       const Result r = position ? protocol::decode(f, &stream_position_) : protocol::decode(f, &stream_orientation_);
+      (position ? have_stream_position_ : have_stream_orientation_) = r == Result::Ok;
       if (r != Result::Ok) return acknowledge(f.id, AckReason::Malformed, 0);
-      (position ? have_stream_position_ : have_stream_orientation_) = true;
       // The pair is complete when both halves carry the same sequence; it is used once.
       if (!have_stream_position_ || !have_stream_orientation_ ||
           stream_position_.sequence != stream_orientation_.sequence)
@@ -125,8 +133,7 @@ AckReason App::on_mode(const protocol::ModeCommand& m, uint64_t now) {
       master_.reset(now);  // bring-up from boot-up, then homing again
       homing_started_ = false;
       streaming_ = false;
-      have_target_position_ = have_target_orientation_ = false;
-      have_stream_position_ = have_stream_orientation_ = false;
+      forget_halves();
       return AckReason::None;
     case ModeCommandCode::SelectMpc:
     case ModeCommandCode::SelectPi: {
@@ -172,6 +179,7 @@ AckReason App::on_move(const protocol::MoveExecute& m, uint64_t now) {
   move_id_ = m.move_id;
   streaming_ = false;
   in_position_ = false;
+  have_target_position_ = have_target_orientation_ = false;  // a target is executed once
   begin_motion(now);
   return AckReason::None;
 }
@@ -188,12 +196,15 @@ AckReason App::on_stream(uint64_t now) {
   const AckReason reason = check_pose(setpoint);
   if (reason != AckReason::None) return reason;
   // Each step must be one the axis speed limits allow in the time since the previous set-point
-  // (at least one period, at most 0.1 s); the first step is taken from the held pose in one period.
+  // (at most 0.1 s; at least one period for the first set-point of a period, so a stream at the
+  // control rate may jitter, but a burst within one period adds no second step); the first step is
+  // taken from the held pose in one period.
   const FirmwareConfig& c = image_.config;
   double dt = c.ts;
   if (streaming_) {
     dt = double(now - last_setpoint_us_) * 1e-6;
-    dt = dt < c.ts ? c.ts : (dt > 0.1 ? 0.1 : dt);
+    if (!setpoint_since_tick_ && dt < c.ts) dt = c.ts;
+    if (dt > 0.1) dt = 0.1;
   }
   for (int i = 0; i < kAxes; ++i) {
     const double step = std::fabs(double(setpoint(i)) - double(target_(i)));
@@ -206,13 +217,14 @@ AckReason App::on_stream(uint64_t now) {
   controller_.hold(setpoint);
   target_ = setpoint;
   last_setpoint_us_ = now;
+  setpoint_since_tick_ = true;
   begin_motion(now);
   return AckReason::None;
 }
 
-AckReason App::check_pose(const Vector6<float>& pose) const {
+AckReason App::check_pose(const Vector6<float>& pose, bool box) const {
   const FirmwareConfig& c = image_.config;
-  for (int i = 0; i < kAxes; ++i) {
+  for (int i = 0; box && i < kAxes; ++i) {
     if (!(std::fabs(double(pose(i)) - c.home[i]) <= c.workspace_half_range[i] + 1e-6)) return AckReason::OutOfWorkspace;
   }
   if (!inverse_kinematics(geometry_, pose).reachable()) return AckReason::OutOfWorkspace;
@@ -220,9 +232,9 @@ AckReason App::check_pose(const Vector6<float>& pose) const {
   return AckReason::None;
 }
 
-AckReason App::check_path(const Trajectory<float>& path) const {
+AckReason App::check_path(const Trajectory<float>& path, bool box) const {
   for (int k = 1; k <= kPathSamples; ++k) {
-    const AckReason r = check_pose(path.at(path.duration() * float(k) / float(kPathSamples)).position);
+    const AckReason r = check_pose(path.at(path.duration() * float(k) / float(kPathSamples)).position, box);
     if (r != AckReason::None) return r;
   }
   return AckReason::None;
@@ -232,17 +244,21 @@ Refusal App::stop_motion(Reason reason, uint64_t now) {
   const bool running = supervisor_.state() == SupervisorState::Running;
   const Refusal r = supervisor_.stop(now, reason);
   if (!running || r != Refusal::None) return r;
-  // Hold the pose the platform can stop at within the acceleration limits: p + v|v| / (2 a).
+  // Hold the pose the platform brakes to: p + v|v| / (2 a) with a the planning deceleration
+  // (kPlanAccelerationFraction of the limit, as a planned move brakes), kept inside the workspace box.
   const FirmwareConfig& c = image_.config;
   Vector6<float> stop = cycle_.pose;
   for (int i = 0; i < kAxes; ++i) {
     const float v = cycle_.pose_rate(i);
-    stop(i) += v * std::fabs(v) / (2.0f * float(c.max_acceleration[i]));
+    const float lo = float(c.home[i] - c.workspace_half_range[i]), hi = float(c.home[i] + c.workspace_half_range[i]);
+    stop(i) += v * std::fabs(v) / (2.0f * kPlanAccelerationFraction * float(c.max_acceleration[i]));
+    stop(i) = stop(i) < lo ? lo : (stop(i) > hi ? hi : stop(i));
   }
   if (check_pose(stop) != AckReason::None) stop = cycle_.pose;
   controller_.hold(stop);
   target_ = stop;
   streaming_ = false;
+  forget_halves();
   rest_cycles_ = 0;
   begin_motion(now);
   return r;
@@ -252,6 +268,7 @@ void App::estop(uint64_t now) {
   supervisor_.estop(now);
   master_.halt();  // at once, not at the next tick
   streaming_ = false;
+  forget_halves();
 }
 
 void App::acknowledge(uint32_t id, AckReason reason, uint8_t tag) {

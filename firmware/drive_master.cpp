@@ -57,6 +57,8 @@ const char* to_string(MasterFault f) {
       return "bus_off";
     case MasterFault::UnexpectedReset:
       return "unexpected_reset";
+    case MasterFault::DriveDisabled:
+      return "drive_disabled";
   }
   return "unknown";
 }
@@ -264,6 +266,8 @@ void DriveMaster::on_frame(const hal::CanFrame& f, uint64_t now_us) {
       if (d.state == DriveState::Fault || d.state == DriveState::FaultReactionActive) {
         const bool resetting = state_ == MasterState::Enabling && d.fault_reset_pending;
         if (!resetting && state_ != MasterState::Stopped) latch(MasterFault::DriveFault, leg, 0);
+      } else if (state_ == MasterState::Operational && !halted_ && d.state != DriveState::OperationEnabled) {
+        latch(MasterFault::DriveDisabled, leg, d.statusword);  // never re-enabled behind the application's back
       }
       return;
     case kEmcyBase:

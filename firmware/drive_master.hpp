@@ -26,7 +26,7 @@ struct DriveMasterConfig {
   DriveScaling drives[kDrives];
   uint16_t heartbeat_ms = 50;              ///< written to each drive's 0x1017; also the master's own period
   uint8_t master_node_id = 0x7F;           ///< the master's heartbeat is COB-ID 0x700 + this
-  uint16_t consumer_heartbeat_ms = 150;    ///< written to each drive's 0x1016:01: it stops without the master
+  uint16_t consumer_heartbeat_ms = 150;    ///< written to each drive's 0x1016:01: it stops without the master (3 periods)
   uint32_t heartbeat_timeout_us = 150000;  ///< consumer: three producer periods
   uint32_t sdo_timeout_us = 20000;
   uint8_t sdo_retries = 2;               ///< after the first attempt
@@ -51,6 +51,7 @@ enum class MasterFault : uint8_t {
   EnableTimeout,
   BusOff,
   UnexpectedReset,  ///< a drive sent a boot-up while in use
+  DriveDisabled,    ///< in use, a drive left Operation Enabled without a fault (local quick stop, STO, …)
 };
 
 const char* to_string(MasterState s);

@@ -44,7 +44,7 @@ enum class FirmwareConfigError : uint8_t {
   None,
   BadGeometry,  ///< leg limits, condition or joints not finite/ordered
   BadLimits,    ///< a motion limit, PI gain or the homing speed not positive and finite
-  BadDrives,    ///< node-ids not 1..127 and distinct, scaling not positive
+  BadDrives,    ///< node-ids not 1..127 and distinct, scaling not positive, heartbeat not 1..5000 ms
   BadRate,      ///< ts not in (0, 1] s, bitrate not positive
   BusOverload,  ///< the cycle's frames exceed bus_load_limit at this rate
 };

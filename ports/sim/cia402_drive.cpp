@@ -326,6 +326,12 @@ void Cia402Drive::handle(const CanFrame& f) {
   service_event_tpdos();
 }
 
+void Cia402Drive::local_quick_stop() {
+  if (state_ != Cia402State::OperationEnabled) return;
+  state_ = Cia402State::QuickStopActive;
+  service_event_tpdos();
+}
+
 void Cia402Drive::leave_operational() {
   if (state_ == Cia402State::OperationEnabled) state_ = Cia402State::QuickStopActive;
   rpdo_has_pending_ = false;

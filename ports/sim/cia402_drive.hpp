@@ -205,6 +205,9 @@ class Cia402Drive {
   void reject_mode_9(bool on);
   /// An encoder fault: the position actual reported from now on is off by this many metres.
   void set_encoder_error(double metres) { encoder_error_m_ = metres; }
+  /// A drive-local quick stop (an input such as a limit switch or a safe-stop request, not a
+  /// fault): Operation Enabled → Quick Stop Active, announced by the statusword TPDO.
+  void local_quick_stop();
 
   NmtState nmt_state() const { return nmt_; }
   Cia402State state() const { return state_; }

@@ -221,6 +221,19 @@ TEST(App, HomesFromAnywhereInTheWorkspace) {
   CHECK_TRUE(app->in_position());
 }
 
+TEST(App, HomesFromAReachablePoseOutsideTheCommandBox) {
+  boot(home() + offset(0, 0, -0.12, 0, 0, 0));  // 40 mm below the box, the legs still inside their stroke
+  check_at(home());
+}
+
+TEST(App, ASlowerDriveHeartbeatIsMatchedByTheDrivesConsumerTimeout) {
+  image.config.drive_heartbeat_ms = 160;  // the drives then watch the master with 480 ms
+  boot();
+  run_for(1.0);
+  CHECK_TRUE(state() == SupervisorState::Idle);
+  CHECK_EQUAL(480u, platform.drive(0).heartbeat_consumer() & 0xFFFF);
+}
+
 TEST(App, AMoveWithMpcConvergesOnTheTarget) {
   boot();
   arm();
@@ -260,9 +273,25 @@ TEST(App, AMoveWithPiConvergesAndMpcTracksCloser) {
 
 TEST(App, AStopBringsTheMoveToRestAndIdle) {
   moving();
+  run_for(0.2);  // at speed
+  const double v0 = platform.plant().velocities().cwiseAbs().maxCoeff();
   CHECK_TRUE(mode(protocol::ModeCommandCode::Stop) == AckReason::None);
   CHECK_TRUE(state() == SupervisorState::Stopping);
-  CHECK_TRUE(reach(SupervisorState::Idle, 2.0));
+  // It brakes onto the hold pose without running past it and coming back.
+  const Vector6<float> hold = app->trajectory().at(0).position;
+  double overshoot = 0;
+  const Vector6<double> from = pose();
+  CHECK_TRUE(run_until(
+      [&] {
+        for (int i = 0; i < 3; ++i) {
+          const double dir = double(hold(i)) - from(i);
+          if (std::fabs(dir) > 1e-3) overshoot = std::fmax(overshoot, (pose()(i) - double(hold(i))) * (dir > 0 ? 1 : -1));
+        }
+        return state() == SupervisorState::Idle;
+      },
+      2.0));
+  CHECK_TRUE(v0 > 0.02);
+  CHECK_TRUE(overshoot < 1e-3);
   STRCMP_EQUAL("stopped", to_string(app->supervisor().reason()));
   // It holds (within the in-position tolerance) where it came to rest, and is still.
   const Vector6<double> stopped_at = pose();
@@ -329,6 +358,60 @@ TEST(App, CommandsOutsideTheWorkspaceOrLimitsAreRejectedNotClamped) {
   CHECK_EQUAL(5u, app->stats().rejected);
 }
 
+TEST(App, ATargetIsExecutedOnceAndABadHalfVoidsIt) {
+  boot();
+  arm();
+  const Vector6<double> target = home() + offset(0.02, 0, 0, 0, 0, 0.05);
+  CHECK_TRUE(move(target, 1) == AckReason::None);
+  CHECK_TRUE(reach(SupervisorState::Idle, 3.0));
+  protocol::MoveExecute again;
+  again.move_id = 1;
+  CHECK_TRUE(answer(frame_of(again)).reason == AckReason::MoveIdMismatch);  // no replay of an old target
+  CHECK_TRUE(answer(frame_of(protocol::MoveTargetPosition{0, 0, float(home()(2)), 2})).accepted);
+  CanFrame bad = frame_of(protocol::MoveTargetOrientation{0, 0, 0, 2});
+  bad.dlc = 7;
+  CHECK_TRUE(answer(bad).reason == AckReason::Malformed);
+  again.move_id = 2;
+  CHECK_TRUE(answer(frame_of(again)).reason == AckReason::MoveIdMismatch);  // the earlier orientation half is void
+}
+
+TEST(App, AStreamBurstWithinOnePeriodAddsNoSecondStep) {
+  boot();
+  arm();
+  const double step = 0.8 * image.config.max_velocity[0] * image.config.ts;  // one allowed step per period
+  for (uint8_t k = 1; k <= 20; ++k) {
+    send(protocol::StreamSetpointPosition{float(k * step), 0, float(home()(2)), k});
+    send(protocol::StreamSetpointOrientation{0, 0, 0, k});
+  }
+  cycle();
+  cycle();
+  CHECK_TRUE(app->streaming());
+  DOUBLES_EQUAL(step, double(app->trajectory().at(0).position(0)), 2e-5);  // only the first pair was taken
+  CHECK_EQUAL(19u, app->stats().rejected);
+  CHECK_TRUE(acks.back().reason == AckReason::LimitExceeded);
+}
+
+TEST(App, APollStampedAfterTheTicksTimeIsNoJump) {
+  boot();
+  arm();
+  const Vector6<double> target = home() + offset(0.05, 0, 0, 0, 0, 0);
+  CHECK_TRUE(answer(frame_of(protocol::MoveTargetPosition{float(target(0)), 0, float(target(2)), 1})).accepted);
+  CHECK_TRUE(answer(frame_of(protocol::MoveTargetOrientation{0, 0, 0, 1})).accepted);
+  protocol::MoveExecute m;
+  m.move_id = 1;
+  m.velocity_scale = m.acceleration_scale = m.jerk_scale = 0.1f;
+  send(m);
+  for (int k = 0; k < 2; ++k) {  // the execute is handled in a poll 200 us after the next tick's time
+    t += period_us;
+    platform.step(t);
+    app->poll(t + 200);
+    app->tick(t);
+  }
+  run_for(0.3);
+  CHECK_TRUE(state() == SupervisorState::Running);  // a 10 % move is not done at once
+  CHECK_TRUE(platform.plant().velocities().cwiseAbs().maxCoeff() < 0.1 * image.config.max_velocity[0]);
+}
+
 TEST(App, MovesNeedArmingAndOneAtATime) {
   boot();
   const Vector6<double> target = home() + offset(0.03, 0, 0, 0, 0, 0);
@@ -363,6 +446,16 @@ TEST(App, TpdoMissing) {
   CHECK_TRUE(reach(SupervisorState::Fault, 0.05));
   check_latched(SupervisorState::Fault, Reason::DriveFault, FaultCode::DriveTpdoTimeout);
   CHECK_EQUAL(image.config.node_id[5], statuses.back().fault_node);
+  check_no_motion_afterwards();
+}
+
+TEST(App, ADriveThatLeavesOperationEnabledWithoutAFaultIsAFault) {
+  moving();
+  platform.drive(1).local_quick_stop();  // a drive-local quick stop input: no fault bit, no EMCY
+  CHECK_TRUE(reach(SupervisorState::Fault, 0.05));
+  check_latched(SupervisorState::Fault, Reason::DriveFault, FaultCode::DriveFault);
+  STRCMP_EQUAL("drive_disabled", to_string(app->master().fault().fault));
+  CHECK_EQUAL(image.config.node_id[1], statuses.back().fault_node);
   check_no_motion_afterwards();
 }
 

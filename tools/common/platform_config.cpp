@@ -144,7 +144,7 @@ PlatformConfig load_platform_config(const std::string& path) {
     }
   }
   if (drives.get("offset")) c.drives.offset_m = r.numbers<6>(drives.get("offset"), "[drives] offset");
-  c.drives.heartbeat_ms = integer(drives, "drives", "heartbeat_ms", 1, 10000, c.drives.heartbeat_ms);
+  c.drives.heartbeat_ms = integer(drives, "drives", "heartbeat_ms", 1, 5000, c.drives.heartbeat_ms);
 
   const toml::table& control = r.table("control", false);
   r.only_keys(control, "[control]",

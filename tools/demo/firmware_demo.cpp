@@ -275,6 +275,7 @@ int run_firmware_demo(const std::string& out) {
        }},
       {"drive 6 TPDO1 dropped", [](Rig& r) { r.platform().drive(5).drop_tpdo(true); }},
       {"drive 1 EMCY 0x2310", [](Rig& r) { r.platform().drive(0).inject_fault(0x2310); }},
+      {"drive 2 local quick stop (no fault)", [](Rig& r) { r.platform().drive(1).local_quick_stop(); }},
       {"controller bus-off", [](Rig& r) { r.platform().controller_endpoint().force_bus_off(); }},
       {"drive 5 SDO mute at bring-up", [](Rig& r) { r.platform().drive(4).set_sdo_mute(true); }, true},
       {"encoder of leg 3 off by 0.5 m", [](Rig& r) { r.platform().drive(2).set_encoder_error(0.5); }},
