@@ -31,7 +31,7 @@ DriveMasterConfig drive_master_config(const FirmwareConfig& c) {
     m.drives[i].offset_m = c.offset_m[i];
   }
   m.heartbeat_ms = c.drive_heartbeat_ms;
-  m.heartbeat_timeout_us = 3u * 1000u * c.drive_heartbeat_ms;  // three producer periods
+  m.heartbeat_timeout_us = 3u * 1000u * c.drive_heartbeat_ms;     // three producer periods
   m.consumer_heartbeat_ms = uint16_t(3u * c.drive_heartbeat_ms);  // the drives' view of the master, the same
   return m;
 }
@@ -61,8 +61,7 @@ bool all_below(const Vector6<float>& v, float linear, float angular) {
 
 }  // namespace
 
-App::App(hal::CanBus& bus, const AppImage& image, const hal::Clock* clock, hal::Watchdog* watchdog,
-         hal::LogSink* log)
+App::App(hal::CanBus& bus, const AppImage& image, const hal::Clock* clock, hal::Watchdog* watchdog, hal::LogSink* log)
     : image_(image),
       bus_(bus),
       clock_(clock),
@@ -80,9 +79,8 @@ bool App::check_image() {
     return false;
   }
   GainTable table;
-  gain_error_ = image_.gain_table == nullptr
-                    ? GainTableError::BadSize
-                    : parse_gain_table(image_.gain_table, image_.gain_table_bytes, &table);
+  gain_error_ = image_.gain_table == nullptr ? GainTableError::BadSize
+                                             : parse_gain_table(image_.gain_table, image_.gain_table_bytes, &table);
   if (gain_error_ != GainTableError::None) {
     boot_error_ = BootError::GainTableInvalid;
     return false;
@@ -163,17 +161,15 @@ void App::follow_drive_master(uint64_t now) {
 
 bool App::supervisor_heartbeat_ok() const {
   const uint32_t timeout_ms = image_.config.supervisor_heartbeat_timeout_ms;
-  if (timeout_ms == 0) return true;
-  if (!heartbeat_seen_) return false;
-  return last_heartbeat_us_ >= last_tick_us_ || last_tick_us_ - last_heartbeat_us_ <= uint64_t(timeout_ms) * 1000;
+  // now_us_ is the latest time seen, and no heartbeat is stamped later than it.
+  return timeout_ms == 0 || (heartbeat_seen_ && now_us_ - last_heartbeat_us_ <= uint64_t(timeout_ms) * 1000);
 }
 
 void App::supervise_heartbeat(uint64_t now) {
   // Supervised once the first heartbeat has come: from then on its loss stops any motion and latches.
   // Before it, the platform homes and holds, but arming is refused (app_commands.cpp).
-  const uint32_t timeout_ms = image_.config.supervisor_heartbeat_timeout_ms;
-  if (timeout_ms == 0 || !heartbeat_seen_ || now - last_heartbeat_us_ <= uint64_t(timeout_ms) * 1000) return;
-  if (supervisor_.motion_allowed()) supervisor_.fault(Reason::SupervisorHeartbeatLost, now);
+  if (heartbeat_seen_ && !supervisor_heartbeat_ok() && supervisor_.motion_allowed())
+    supervisor_.fault(Reason::SupervisorHeartbeatLost, now);
 }
 
 void App::control(uint64_t now) {
@@ -229,7 +225,7 @@ void App::start_homing(const Vector6<float>& lengths, uint64_t now) {
 }
 
 void App::track_progress(uint64_t now) {
-  const MotionTolerances& tol = tolerances_;
+  constexpr MotionTolerances tol{};
   in_position_ =
       all_below(cycle_.pose - target_, tol.position, tol.angle) && all_below(cycle_.pose_rate, tol.velocity, tol.rate);
   const float t = motion_time(now);
@@ -247,7 +243,8 @@ void App::track_progress(uint64_t now) {
       break;
     case SupervisorState::Running:
       if (streaming_) {
-        if (double(now - last_setpoint_us_) * 1e-6 > double(tol.stream_timeout_s)) stop_motion(Reason::StreamTimeout, now);
+        if (double(now - last_setpoint_us_) * 1e-6 > double(tol.stream_timeout_s))
+          stop_motion(Reason::StreamTimeout, now);
       } else if (planned_end) {
         supervisor_.move_finished(now);
         controller_.hold(target_);  // Idle: hold the target; restart the clock so it never grows large
@@ -291,11 +288,10 @@ void App::log_transitions() {
   logged_transitions_ = supervisor_.transitions();
   const Transition& t = supervisor_.last_transition();
   char line[128];
-  const int n = std::snprintf(line, sizeof line, "%lu.%06lu supervisor %s -> %s (%s)%s%s",
-                              static_cast<unsigned long>(t.time_us / 1000000),
-                              static_cast<unsigned long>(t.time_us % 1000000), to_string(t.from), to_string(t.to),
-                              to_string(t.reason), boot_error_ != BootError::None ? " boot: " : "",
-                              boot_error_ != BootError::None ? to_string(boot_error_) : "");
+  const int n = std::snprintf(
+      line, sizeof line, "%lu.%06lu supervisor %s -> %s (%s)%s%s", static_cast<unsigned long>(t.time_us / 1000000),
+      static_cast<unsigned long>(t.time_us % 1000000), to_string(t.from), to_string(t.to), to_string(t.reason),
+      boot_error_ != BootError::None ? " boot: " : "", boot_error_ != BootError::None ? to_string(boot_error_) : "");
   if (n > 0) log_->write(line, size_t(n) < sizeof line ? size_t(n) : sizeof line - 1);
 }
 

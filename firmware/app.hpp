@@ -55,11 +55,11 @@ const char* to_string(BootError e);
 
 /// Tolerances of "in position" (end of a move, of homing) and "at rest" (end of a stop).
 struct MotionTolerances {
-  float position = 1e-3f;   ///< m
-  float angle = 3.5e-3f;    ///< rad (0.2°)
-  float velocity = 5e-3f;   ///< m/s
-  float rate = 0.02f;       ///< rad/s
-  float settle_s = 2.0f;    ///< after the planned end: a move ends anyway (not in position), homing fails
+  float position = 1e-3f;         ///< m
+  float angle = 3.5e-3f;          ///< rad (0.2°)
+  float velocity = 5e-3f;         ///< m/s
+  float rate = 0.02f;             ///< rad/s
+  float settle_s = 2.0f;          ///< after the planned end: a move ends anyway (not in position), homing fails
   float stream_timeout_s = 0.1f;  ///< a stream whose set-points stop arriving this long is stopped
 };
 
@@ -74,16 +74,16 @@ std::array<AxisLimits<float>, kAxes> planning_limits(const FirmwareConfig& c, fl
 
 struct CycleStatistics {
   uint32_t cycles = 0;
-  uint32_t overruns = 0;        ///< compute time above ts, or a period more than 1.5 ts
-  uint32_t period_us = 0;       ///< of the last cycle (time since the previous tick)
-  uint32_t compute_us = 0;      ///< of the last cycle, by the clock (0 without one)
+  uint32_t overruns = 0;    ///< compute time above ts, or a period more than 1.5 ts
+  uint32_t period_us = 0;   ///< of the last cycle (time since the previous tick)
+  uint32_t compute_us = 0;  ///< of the last cycle, by the clock (0 without one)
   uint32_t max_compute_us = 0;
-  uint8_t fk_iterations = 0;    ///< of the last control period
-  uint32_t fk_cold_starts = 0;  ///< periods that needed the MPR seed
-  uint32_t commands = 0;        ///< command frames received (heartbeats excluded)
-  uint32_t rejected = 0;        ///< of them, rejected
+  uint8_t fk_iterations = 0;      ///< of the last control period
+  uint32_t fk_cold_starts = 0;    ///< periods that needed the MPR seed
+  uint32_t commands = 0;          ///< command frames received (heartbeats excluded)
+  uint32_t rejected = 0;          ///< of them, rejected
   uint32_t telemetry_errors = 0;  ///< frames that could not be encoded or sent
-  float bus_load = 0;           ///< measured over the last telemetry window, 0..1
+  float bus_load = 0;             ///< measured over the last telemetry window, 0..1
 };
 
 /// The drive master's configuration the App derives from the firmware configuration.
@@ -108,7 +108,6 @@ class App {
 
   const Supervisor& supervisor() const { return supervisor_; }
   const DriveMaster& master() const { return master_; }
-  const FirmwareConfig& config() const { return image_.config; }
   BootError boot_error() const { return boot_error_; }
   FirmwareConfigError config_error() const { return config_error_; }
   GainTableError gain_table_error() const { return gain_error_; }
@@ -116,13 +115,11 @@ class App {
   bool streaming() const { return streaming_; }
   bool in_position() const { return in_position_; }
   bool supervisor_heartbeat_ok() const;
-  uint8_t move_id() const { return move_id_; }
   const CycleResult<float>& last_cycle() const { return cycle_; }
   const CycleStatistics& stats() const { return stats_; }
   protocol::FaultCode fault_code() const;
   uint8_t fault_node() const;
   const Trajectory<float>& trajectory() const { return controller_.trajectory(); }
-  MotionTolerances& tolerances() { return tolerances_; }
 
  private:
   /// The port's bus with the bits of every frame counted, for the measured bus load.
@@ -190,7 +187,6 @@ class App {
   ControllerSettings<float> settings_;
   WorkspaceController<float> controller_;
   CycleResult<float> cycle_;
-  MotionTolerances tolerances_;
   Vector6<float> target_ = Vector6<float>::Zero();  ///< where the current motion ends
   uint64_t motion_start_us_ = 0;  ///< the controller's clock is seconds since this (float stays exact)
   bool homing_started_ = false;

@@ -35,9 +35,7 @@ std::array<AxisLimits<float>, kAxes> planning_limits(const FirmwareConfig& c, fl
   return l;
 }
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 void App::poll(uint64_t now) {
   const uint64_t started = clock_ != nullptr ? clock_->now_us() : 0;

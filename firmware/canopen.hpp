@@ -4,6 +4,8 @@
 
 #include <cstdint>
 
+#include "hal/can_bus.hpp"
+
 namespace sixdof::canopen {
 
 // Predefined connection set, COB-ID = base + node-id.
@@ -118,6 +120,19 @@ inline void put_u32(uint8_t* p, uint32_t v) {
 inline uint16_t get_u16(const uint8_t* p) { return uint16_t(p[0] | (p[1] << 8)); }
 inline uint32_t get_u32(const uint8_t* p) {
   return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+}
+
+/// An expedited SDO request to `node`: an upload of index:sub, or a download of `size` bytes (1, 2, 4) of value.
+inline hal::CanFrame sdo_request(uint8_t node, bool upload, uint16_t index, uint8_t sub, int size = 4,
+                                 uint32_t value = 0) {
+  hal::CanFrame f;
+  f.id = kSdoRxBase + node;
+  f.dlc = 8;
+  f.data[0] = upload ? kSdoUploadRequest : sdo_download_request(size);
+  put_u16(f.data + 1, index);
+  f.data[3] = sub;
+  if (!upload) put_u32(f.data + 4, value);
+  return f;
 }
 
 }  // namespace sixdof::canopen

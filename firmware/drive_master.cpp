@@ -169,14 +169,7 @@ void DriveMaster::plan_configuration(Drive& d) {
 
 void DriveMaster::issue_sdo(Drive& d, uint64_t now_us) {
   const SdoStep& s = d.steps[d.step];
-  hal::CanFrame f;
-  f.id = kSdoRxBase + d.scaling.node_id;
-  f.dlc = 8;
-  f.data[0] = s.upload ? kSdoUploadRequest : sdo_download_request(s.size);
-  put_u16(f.data + 1, s.index);
-  f.data[3] = s.sub;
-  if (!s.upload) put_u32(f.data + 4, s.value);
-  send(f);
+  send(sdo_request(d.scaling.node_id, s.upload, s.index, s.sub, s.size, s.value));
   d.sdo_pending = true;
   d.sdo_deadline_us = now_us + config_.sdo_timeout_us;
   ++d.sdo_attempts;

@@ -44,7 +44,7 @@ sixdof_add_cpputest(integration_drives LABEL integration
 
 sixdof_add_cpputest(integration_app LABEL integration
   SOURCES integration/test_app.cpp
-  LIBS sixdof_firmware sixdof_sim)
+  LIBS sixdof_firmware_rig)
 
 # Its own executable: malloc, calloc and realloc are wrapped to count them.
 sixdof_add_cpputest(unit_no_allocation LABEL unit

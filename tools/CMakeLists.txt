@@ -40,8 +40,14 @@ target_link_libraries(sixdof-gaingen PRIVATE sixdof_gaingen CLI11::CLI11)
 sixdof_warnings(sixdof-gaingen)
 add_subdirectory(bench)
 
+# The firmware App on the simulated platform with a supervisor node (tests, demo, benchmark).
+add_library(sixdof_firmware_rig STATIC rig/firmware_rig.cpp)
+target_link_libraries(sixdof_firmware_rig PUBLIC sixdof_firmware sixdof_sim)
+target_include_directories(sixdof_firmware_rig PUBLIC ${PROJECT_SOURCE_DIR})
+sixdof_warnings(sixdof_firmware_rig)
+
 add_executable(sixdof-demo demo/main.cpp demo/paper_demo.cpp demo/firmware_demo.cpp demo/kinematics_demo.cpp)
-target_link_libraries(sixdof-demo PRIVATE sixdof_gaingen sixdof_firmware sixdof_sim CLI11::CLI11)
+target_link_libraries(sixdof-demo PRIVATE sixdof_gaingen sixdof_firmware_rig CLI11::CLI11)
 target_compile_definitions(sixdof-demo PRIVATE SIXDOF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sixdof_warnings(sixdof-demo)
 

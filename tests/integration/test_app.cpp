@@ -7,14 +7,12 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
-#include <memory>
 #include <vector>
 
 #include "firmware/app.hpp"
 #include "firmware/canopen.hpp"
 #include "firmware/default_image.hpp"
-#include "ports/sim/simulated_platform.hpp"
-#include "tools/common/recording_bus.hpp"
+#include "tools/rig/firmware_rig.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -24,16 +22,6 @@ using protocol::AckReason;
 using protocol::FaultCode;
 
 namespace {
-
-constexpr uint64_t kHeartbeatPeriodUs = 50000;
-
-sim::SimulatedPlatformParams platform_params(const FirmwareConfig& c) {
-  sim::SimulatedPlatformParams p = sim::default_platform_params();  // with the plant's measurement noise
-  p.first_node_id = c.node_id[0];
-  p.drive.counts_per_metre = c.counts_per_metre[0];
-  for (int i = 0; i < sim::kDrives; ++i) p.position_offset_m[i] = c.offset_m[i];
-  return p;
-}
 
 template <class M>
 CanFrame frame_of(const M& m) {
@@ -51,117 +39,55 @@ Vector6<double> offset(double x, double y, double z, double roll, double pitch, 
 }  // namespace
 
 TEST_GROUP(App) {
-  AppImage image = default_image();
-  Geometry<double> geometry_ = geometry(image.config);
-  sim::SimulatedPlatform platform{platform_params(image.config)};
-  RecordingBus bus{platform.controller_bus()};
-  sim::SimCanEndpoint* supervisor = nullptr;  ///< the supervising computer's node
-  std::unique_ptr<App> app;
-  uint64_t t = 0, period_us = 0, last_heartbeat_us = 0;
-  bool heartbeat = true;
-  uint8_t counter = 0;
-  std::vector<protocol::CommandAck> acks;
-  std::vector<protocol::Status> statuses;
+  FirmwareRig rig{default_image()};
   double tracking_sq[6] = {};  ///< Σ (plant pose − reference)² over the cycles of Running
   int tracking_cycles = 0;
 
   void setup() override {
-    period_us = uint64_t(std::llround(image.config.ts * 1e6));
-    supervisor = platform.network().attach();
-    CHECK_TRUE(supervisor != nullptr);
-  }
-
-  SupervisorState state() const { return app->supervisor().state(); }
-  const Vector6<double>& pose() { return platform.plant().pose(); }
-  Vector6<double> home() const { return geometry_.home; }
-
-  /// Plant at `pose`, drives powered on, the App started with `image`.
-  void launch(const Vector6<double>& pose) {
-    CHECK_EQUAL(int(sim::ResetStatus::Ok), int(platform.reset(geometry_, pose, t)));
-    app.reset(new App(bus, image));
-    bus.now = &t;
-    bus.tag = [this] { return int(app->supervisor().state()); };
-    app->start(t);
-  }
-  /// One control period: the simulated side, poll + tick, then the supervisor's side.
-  void cycle() {
-    t += period_us;
-    platform.step(t);
-    app->poll(t);
-    app->tick(t);
-    if (state() == SupervisorState::Running) {
+    rig.on_cycle = [this] {
+      if (state() != SupervisorState::Running) return;
       for (int i = 0; i < 6; ++i) {
-        const double e = pose()(i) - double(app->last_cycle().reference(i));
+        const double e = pose()(i) - double(rig.app().last_cycle().reference(i));
         tracking_sq[i] += e * e;
       }
       ++tracking_cycles;
-    }
-    if (heartbeat && t - last_heartbeat_us >= kHeartbeatPeriodUs) {
-      send(protocol::SupervisorHeartbeat{counter++});
-      last_heartbeat_us = t;
-    }
-    CanFrame f;
-    while (supervisor->receive(&f) == hal::CanResult::Ok) {
-      protocol::CommandAck a;
-      protocol::Status s;
-      if (protocol::decode(f, &a) == protocol::Result::Ok) acks.push_back(a);
-      if (protocol::decode(f, &s) == protocol::Result::Ok) statuses.push_back(s);
-    }
+    };
   }
+
+  SupervisorState state() { return rig.app().supervisor().state(); }
+  const Vector6<double>& pose() { return rig.platform().plant().pose(); }
+  Vector6<double> home() const { return rig.home(); }
+
+  void launch(const Vector6<double>& pose) { rig.launch(pose); }
+  void cycle() { rig.cycle(); }
   template <class M>
   void send(const M& m) {
-    CHECK_TRUE(supervisor->send(frame_of(m)) == hal::CanResult::Ok);
+    CHECK_TRUE(rig.send(frame_of(m)));
   }
-  bool run_until(const std::function<bool()>& done, double seconds) {
-    const uint64_t end = t + uint64_t(seconds * 1e6);
-    while (t < end) {
-      cycle();
-      if (done()) return true;
-    }
-    return false;
-  }
-  void run_for(double seconds) {
-    run_until([] { return false; }, seconds);
-  }
-  bool reach(SupervisorState s, double seconds) {
-    return run_until([&] { return state() == s; }, seconds);
-  }
+  bool run_until(const std::function<bool()>& done, double seconds) { return rig.run_until(done, seconds); }
+  void run_for(double seconds) { rig.run_for(seconds); }
+  bool reach(SupervisorState s, double seconds) { return rig.reach(s, seconds); }
   /// Launch at `pose`, bring-up and homing to Idle.
   void boot(const Vector6<double>& pose) {
     launch(pose);
-    CHECK_TRUE_TEXT(reach(SupervisorState::Idle, 10.0), to_string(app->supervisor().reason()));
+    CHECK_TRUE_TEXT(reach(SupervisorState::Idle, 10.0), to_string(rig.app().supervisor().reason()));
   }
   void boot() { boot(home()); }
-  /// Sends a frame and returns the CommandAck that answers it (none: acked_id 0).
-  protocol::CommandAck answer(const CanFrame& f) {
-    const size_t before = acks.size();
-    CHECK_TRUE(supervisor->send(f) == hal::CanResult::Ok);
-    cycle();
-    cycle();  // delivered in the next step, answered in that poll
-    for (size_t i = before; i < acks.size(); ++i) {
-      if (acks[i].acked_id == f.id) return acks[i];
-    }
-    return protocol::CommandAck{};
-  }
+  protocol::CommandAck answer(const CanFrame& f) { return rig.answer(f); }
   AckReason mode(protocol::ModeCommandCode c) {
-    const protocol::CommandAck a = answer(frame_of(protocol::ModeCommand{c, counter++}));
+    const protocol::CommandAck a = rig.mode(c);
     CHECK_EQUAL(protocol::kIdModeCommand, a.acked_id);
     return a.reason;
   }
   void arm() { CHECK_TRUE(mode(protocol::ModeCommandCode::Arm) == AckReason::None); }
   /// Target halves and MoveExecute; the answer to the execute.
   AckReason move(const Vector6<double>& target, uint8_t id, float scale = 1.0f) {
-    CHECK_TRUE(answer(frame_of(protocol::MoveTargetPosition{float(target(0)), float(target(1)), float(target(2)), id}))
-                   .accepted);
-    CHECK_TRUE(answer(frame_of(protocol::MoveTargetOrientation{float(target(3)), float(target(4)), float(target(5)), id}))
-                   .accepted);
-    protocol::MoveExecute m;
-    m.move_id = id;
-    m.velocity_scale = m.acceleration_scale = m.jerk_scale = scale;
-    const protocol::CommandAck a = answer(frame_of(m));
-    CHECK_EQUAL(protocol::kIdMoveExecute, a.acked_id);
-    CHECK_EQUAL(id, a.tag);
-    return a.reason;
+    const FirmwareRig::MoveAcks a = rig.move(target, id, scale);
+    CHECK_TRUE(a.position.accepted);
+    CHECK_TRUE(a.orientation.accepted);
+    CHECK_EQUAL(protocol::kIdMoveExecute, a.execute.acked_id);
+    CHECK_EQUAL(id, a.execute.tag);
+    return a.execute.reason;
   }
   void check_at(const Vector6<double>& target, double position_tol = 1e-3, double angle_tol = 3.5e-3) {
     for (int i = 0; i < 6; ++i) DOUBLES_EQUAL(target(i), pose()(i), i < 3 ? position_tol : angle_tol);
@@ -173,28 +99,28 @@ TEST_GROUP(App) {
     CHECK_TRUE(move(home() + offset(0.05, -0.04, 0.03, 0.08, -0.06, 0.1), 3) == AckReason::None);
     run_for(0.1);
     CHECK_TRUE(state() == SupervisorState::Running);
-    CHECK_TRUE(platform.plant().velocities().cwiseAbs().maxCoeff() > 0.01);
+    CHECK_TRUE(rig.platform().plant().velocities().cwiseAbs().maxCoeff() > 0.01);
   }
   /// The latched state, its reason and the Status fault code the supervisor reads.
   void check_latched(SupervisorState s, Reason r, FaultCode code) {
     STRCMP_EQUAL(to_string(s), to_string(state()));
-    STRCMP_EQUAL(to_string(r), to_string(app->supervisor().reason()));
-    CHECK_EQUAL(int(code), int(app->fault_code()));
-    CHECK_FALSE(statuses.empty());
-    CHECK_EQUAL(int(code), int(statuses.back().fault));
+    STRCMP_EQUAL(to_string(r), to_string(rig.app().supervisor().reason()));
+    CHECK_EQUAL(int(code), int(rig.app().fault_code()));
+    CHECK_FALSE(rig.statuses.empty());
+    CHECK_EQUAL(int(code), int(rig.statuses.back().fault));
   }
   /// From the moment of detection: quick stop and zero velocity in every RPDO, legs at rest, still latched.
   void check_no_motion_afterwards() {
-    const uint64_t detected = app->supervisor().last_transition().time_us;
+    const uint64_t detected = rig.app().supervisor().last_transition().time_us;
     const SupervisorState latched = state();
     run_for(0.6);
     CHECK_TRUE(state() == latched);
-    for (const RecordingBus::Sent& s : bus.sent) {
+    for (const RecordingBus::Sent& s : rig.bus().sent) {
       if (s.time_us < detected || (s.frame.id & 0x780) != canopen::kRpdo1Base) continue;
       CHECK_EQUAL(0u, canopen::get_u32(s.frame.data + 2));
       CHECK_EQUAL(canopen::kCwQuickStop, canopen::get_u16(s.frame.data));
     }
-    for (int i = 0; i < 6; ++i) DOUBLES_EQUAL(0.0, platform.plant().velocities()(i), 1e-9);
+    for (int i = 0; i < 6; ++i) DOUBLES_EQUAL(0.0, rig.platform().plant().velocities()(i), 1e-9);
   }
   double rms(int axis) const { return std::sqrt(tracking_sq[axis] / tracking_cycles); }
 };
@@ -203,22 +129,24 @@ TEST_GROUP(App) {
 
 TEST(App, BootsThroughDriveBringUpAndHomingToIdle) {
   boot();
-  for (int i = 0; i < 6; ++i) CHECK_EQUAL(int(sim::Cia402State::OperationEnabled), int(platform.drive(i).state()));
-  CHECK_TRUE(app->boot_error() == BootError::None);
+  for (int i = 0; i < 6; ++i)
+    CHECK_EQUAL(int(sim::Cia402State::OperationEnabled), int(rig.platform().drive(i).state()));
+  CHECK_TRUE(rig.app().boot_error() == BootError::None);
   check_at(home());
-  CHECK_EQUAL(int(protocol::ControllerState::Disarmed), int(statuses.back().state));
-  CHECK_TRUE(statuses.back().drives_enabled);
-  CHECK_TRUE(statuses.back().heartbeat_ok);
+  CHECK_EQUAL(int(protocol::ControllerState::Disarmed), int(rig.statuses.back().state));
+  CHECK_TRUE(rig.statuses.back().drives_enabled);
+  CHECK_TRUE(rig.statuses.back().heartbeat_ok);
   // Telemetry every telemetry_divider-th cycle; the drives' CANopen traffic and it fit the bus.
   run_for(1.0);  // (the bring-up's SDO traffic is over)
-  CHECK_TRUE(app->stats().bus_load > 0.2f && app->stats().bus_load < float(image.config.bus_load_limit));
-  CHECK_EQUAL(0u, app->stats().telemetry_errors);
+  CHECK_TRUE(rig.app().stats().bus_load > 0.2f &&
+             rig.app().stats().bus_load < float(rig.image().config.bus_load_limit));
+  CHECK_EQUAL(0u, rig.app().stats().telemetry_errors);
 }
 
 TEST(App, HomesFromAnywhereInTheWorkspace) {
   boot(home() + offset(0.04, -0.03, -0.03, 0.05, 0.04, -0.08));
   check_at(home());
-  CHECK_TRUE(app->in_position());
+  CHECK_TRUE(rig.app().in_position());
 }
 
 TEST(App, HomesFromAReachablePoseOutsideTheCommandBox) {
@@ -227,11 +155,11 @@ TEST(App, HomesFromAReachablePoseOutsideTheCommandBox) {
 }
 
 TEST(App, ASlowerDriveHeartbeatIsMatchedByTheDrivesConsumerTimeout) {
-  image.config.drive_heartbeat_ms = 160;  // the drives then watch the master with 480 ms
+  rig.image().config.drive_heartbeat_ms = 160;  // the drives then watch the master with 480 ms
   boot();
   run_for(1.0);
   CHECK_TRUE(state() == SupervisorState::Idle);
-  CHECK_EQUAL(480u, platform.drive(0).heartbeat_consumer() & 0xFFFF);
+  CHECK_EQUAL(480u, rig.platform().drive(0).heartbeat_consumer() & 0xFFFF);
 }
 
 TEST(App, AMoveWithMpcConvergesOnTheTarget) {
@@ -240,15 +168,15 @@ TEST(App, AMoveWithMpcConvergesOnTheTarget) {
   const Vector6<double> target = home() + offset(0.06, -0.05, 0.04, 0.10, -0.08, 0.12);
   CHECK_TRUE(move(target, 7) == AckReason::None);
   CHECK_TRUE(state() == SupervisorState::Running);
-  CHECK_EQUAL(int(protocol::ControllerState::Moving), int(statuses.back().state));
+  CHECK_EQUAL(int(protocol::ControllerState::Moving), int(rig.statuses.back().state));
   CHECK_TRUE(reach(SupervisorState::Idle, 5.0));
-  STRCMP_EQUAL("move_done", to_string(app->supervisor().reason()));
+  STRCMP_EQUAL("move_done", to_string(rig.app().supervisor().reason()));
   check_at(target);
   run_for(0.1);
-  CHECK_TRUE(statuses.back().in_position);
-  CHECK_EQUAL(7, statuses.back().move_id);
-  CHECK_EQUAL(int(protocol::ControllerState::Armed), int(statuses.back().state));
-  CHECK_EQUAL(0u, app->stats().fk_cold_starts);
+  CHECK_TRUE(rig.statuses.back().in_position);
+  CHECK_EQUAL(7, rig.statuses.back().move_id);
+  CHECK_EQUAL(int(protocol::ControllerState::Armed), int(rig.statuses.back().state));
+  CHECK_EQUAL(0u, rig.app().stats().fk_cold_starts);
 }
 
 TEST(App, AMoveWithPiConvergesAndMpcTracksCloser) {
@@ -260,44 +188,45 @@ TEST(App, AMoveWithPiConvergesAndMpcTracksCloser) {
   CHECK_TRUE(reach(SupervisorState::Idle, 5.0));
   for (int i = 0; i < 6; ++i) mpc_rms[i] = rms(i);
   CHECK_TRUE(mode(protocol::ModeCommandCode::SelectPi) == AckReason::None);
-  CHECK_TRUE(app->controller() == ControllerKind::Pi);
+  CHECK_TRUE(rig.app().controller() == ControllerKind::Pi);
   for (double& s : tracking_sq) s = 0;
   tracking_cycles = 0;
   CHECK_TRUE(move(home(), 2) == AckReason::None);
   CHECK_TRUE(reach(SupervisorState::Idle, 5.0));
-  STRCMP_EQUAL("move_done", to_string(app->supervisor().reason()));
+  STRCMP_EQUAL("move_done", to_string(rig.app().supervisor().reason()));
   check_at(home());
-  CHECK_EQUAL(int(protocol::ControllerType::Pi), int(statuses.back().controller));
+  CHECK_EQUAL(int(protocol::ControllerType::Pi), int(rig.statuses.back().controller));
   for (int i = 0; i < 6; ++i) CHECK_TRUE(mpc_rms[i] < rms(i));
 }
 
 TEST(App, AStopBringsTheMoveToRestAndIdle) {
   moving();
   run_for(0.2);  // at speed
-  const double v0 = platform.plant().velocities().cwiseAbs().maxCoeff();
+  const double v0 = rig.platform().plant().velocities().cwiseAbs().maxCoeff();
   CHECK_TRUE(mode(protocol::ModeCommandCode::Stop) == AckReason::None);
   CHECK_TRUE(state() == SupervisorState::Stopping);
   // It brakes onto the hold pose without running past it and coming back.
-  const Vector6<float> hold = app->trajectory().at(0).position;
+  const Vector6<float> hold = rig.app().trajectory().at(0).position;
   double overshoot = 0;
   const Vector6<double> from = pose();
   CHECK_TRUE(run_until(
       [&] {
         for (int i = 0; i < 3; ++i) {
           const double dir = double(hold(i)) - from(i);
-          if (std::fabs(dir) > 1e-3) overshoot = std::fmax(overshoot, (pose()(i) - double(hold(i))) * (dir > 0 ? 1 : -1));
+          if (std::fabs(dir) > 1e-3)
+            overshoot = std::fmax(overshoot, (pose()(i) - double(hold(i))) * (dir > 0 ? 1 : -1));
         }
         return state() == SupervisorState::Idle;
       },
       2.0));
   CHECK_TRUE(v0 > 0.02);
   CHECK_TRUE(overshoot < 1e-3);
-  STRCMP_EQUAL("stopped", to_string(app->supervisor().reason()));
+  STRCMP_EQUAL("stopped", to_string(rig.app().supervisor().reason()));
   // It holds (within the in-position tolerance) where it came to rest, and is still.
   const Vector6<double> stopped_at = pose();
   run_for(0.3);
   check_at(stopped_at);
-  CHECK_TRUE(platform.plant().velocities().cwiseAbs().maxCoeff() < 1e-3);
+  CHECK_TRUE(rig.platform().plant().velocities().cwiseAbs().maxCoeff() < 1e-3);
 }
 
 TEST(App, AStreamIsFollowedAndStopsWhenItEnds) {
@@ -308,7 +237,7 @@ TEST(App, AStreamIsFollowedAndStopsWhenItEnds) {
   uint8_t seq = 0;
   double worst = 0;
   for (int k = 1; k <= n; ++k) {
-    const double a = 2 * M_PI * 0.5 * k * image.config.ts;
+    const double a = 2 * M_PI * 0.5 * k * rig.image().config.ts;
     const Vector6<double> sp = home() + offset(0.02 * std::sin(a), 0.02 * (1 - std::cos(a)), 0, 0, 0, 0);
     send(protocol::StreamSetpointPosition{float(sp(0)), float(sp(1)), float(sp(2)), seq});
     send(protocol::StreamSetpointOrientation{float(sp(3)), float(sp(4)), float(sp(5)), seq});
@@ -316,13 +245,13 @@ TEST(App, AStreamIsFollowedAndStopsWhenItEnds) {
     cycle();
     if (k > 50) worst = std::fmax(worst, (pose() - sp).head<3>().norm());
   }
-  CHECK_TRUE(app->streaming());
-  CHECK_EQUAL(int(protocol::ControllerState::Streaming), int(statuses.back().state));
-  CHECK_TRUE(acks.empty() || acks.back().acked_id != protocol::kIdStreamSetpointOrientation);  // no refusals
+  CHECK_TRUE(rig.app().streaming());
+  CHECK_EQUAL(int(protocol::ControllerState::Streaming), int(rig.statuses.back().state));
+  CHECK_TRUE(rig.acks.empty() || rig.acks.back().acked_id != protocol::kIdStreamSetpointOrientation);  // no refusals
   CHECK_TRUE(worst < 0.01);
   // The stream ends: stopped after stream_timeout_s, then Idle.
   CHECK_TRUE(reach(SupervisorState::Stopping, 0.2));
-  STRCMP_EQUAL("stream_timeout", to_string(app->supervisor().reason()));
+  STRCMP_EQUAL("stream_timeout", to_string(rig.app().supervisor().reason()));
   CHECK_TRUE(reach(SupervisorState::Idle, 2.0));
 }
 
@@ -345,9 +274,9 @@ TEST(App, CommandsOutsideTheWorkspaceOrLimitsAreRejectedNotClamped) {
   send(protocol::StreamSetpointPosition{0.05f, 0, float(home()(2)), 9});
   send(protocol::StreamSetpointOrientation{0, 0, 0, 9});
   run_for(0.02);
-  CHECK_TRUE(acks.back().reason == AckReason::LimitExceeded);
-  CHECK_EQUAL(protocol::kIdStreamSetpointOrientation, acks.back().acked_id);
-  CHECK_EQUAL(9, acks.back().tag);
+  CHECK_TRUE(rig.acks.back().reason == AckReason::LimitExceeded);
+  CHECK_EQUAL(protocol::kIdStreamSetpointOrientation, rig.acks.back().acked_id);
+  CHECK_EQUAL(9, rig.acks.back().tag);
   // A malformed frame (wrong length).
   CanFrame bad = frame_of(protocol::ModeCommand{protocol::ModeCommandCode::Arm, 1});
   bad.dlc = 1;
@@ -355,7 +284,7 @@ TEST(App, CommandsOutsideTheWorkspaceOrLimitsAreRejectedNotClamped) {
   CHECK_TRUE(state() == SupervisorState::Idle);
   run_for(0.2);
   check_at(before, 1e-4, 1e-3);
-  CHECK_EQUAL(5u, app->stats().rejected);
+  CHECK_EQUAL(5u, rig.app().stats().rejected);
 }
 
 TEST(App, ATargetIsExecutedOnceAndABadHalfVoidsIt) {
@@ -378,17 +307,17 @@ TEST(App, ATargetIsExecutedOnceAndABadHalfVoidsIt) {
 TEST(App, AStreamBurstWithinOnePeriodAddsNoSecondStep) {
   boot();
   arm();
-  const double step = 0.8 * image.config.max_velocity[0] * image.config.ts;  // one allowed step per period
+  const double step = 0.8 * rig.image().config.max_velocity[0] * rig.image().config.ts;  // one allowed step per period
   for (uint8_t k = 1; k <= 20; ++k) {
     send(protocol::StreamSetpointPosition{float(k * step), 0, float(home()(2)), k});
     send(protocol::StreamSetpointOrientation{0, 0, 0, k});
   }
   cycle();
   cycle();
-  CHECK_TRUE(app->streaming());
-  DOUBLES_EQUAL(step, double(app->trajectory().at(0).position(0)), 2e-5);  // only the first pair was taken
-  CHECK_EQUAL(19u, app->stats().rejected);
-  CHECK_TRUE(acks.back().reason == AckReason::LimitExceeded);
+  CHECK_TRUE(rig.app().streaming());
+  DOUBLES_EQUAL(step, double(rig.app().trajectory().at(0).position(0)), 2e-5);  // only the first pair was taken
+  CHECK_EQUAL(19u, rig.app().stats().rejected);
+  CHECK_TRUE(rig.acks.back().reason == AckReason::LimitExceeded);
 }
 
 TEST(App, APollStampedAfterTheTicksTimeIsNoJump) {
@@ -401,15 +330,11 @@ TEST(App, APollStampedAfterTheTicksTimeIsNoJump) {
   m.move_id = 1;
   m.velocity_scale = m.acceleration_scale = m.jerk_scale = 0.1f;
   send(m);
-  for (int k = 0; k < 2; ++k) {  // the execute is handled in a poll 200 us after the next tick's time
-    t += period_us;
-    platform.step(t);
-    app->poll(t + 200);
-    app->tick(t);
-  }
+  rig.cycle(200);  // the execute is handled in a poll 200 us after the next tick's time
+  rig.cycle(200);
   run_for(0.3);
   CHECK_TRUE(state() == SupervisorState::Running);  // a 10 % move is not done at once
-  CHECK_TRUE(platform.plant().velocities().cwiseAbs().maxCoeff() < 0.1 * image.config.max_velocity[0]);
+  CHECK_TRUE(rig.platform().plant().velocities().cwiseAbs().maxCoeff() < 0.1 * rig.image().config.max_velocity[0]);
 }
 
 TEST(App, MovesNeedArmingAndOneAtATime) {
@@ -428,63 +353,59 @@ TEST(App, MovesNeedArmingAndOneAtATime) {
 TEST(App, DriveHeartbeatLost) {
   moving();
   // Drive 4 stops producing its heartbeat (0x1017 = 0 by SDO from the test); the rest goes on.
-  CanFrame sdo;
-  sdo.id = canopen::kSdoRxBase + image.config.node_id[3];
-  sdo.dlc = 8;
-  sdo.data[0] = canopen::sdo_download_request(2);
-  canopen::put_u16(sdo.data + 1, canopen::kProducerHeartbeat);
-  CHECK_TRUE(supervisor->send(sdo) == hal::CanResult::Ok);
+  CHECK_TRUE(
+      rig.send(canopen::sdo_request(rig.image().config.node_id[3], false, canopen::kProducerHeartbeat, 0, 2, 0)));
   CHECK_TRUE(reach(SupervisorState::Fault, 0.5));
   check_latched(SupervisorState::Fault, Reason::DriveFault, FaultCode::DriveHeartbeatLost);
-  CHECK_EQUAL(image.config.node_id[3], statuses.back().fault_node);
+  CHECK_EQUAL(rig.image().config.node_id[3], rig.statuses.back().fault_node);
   check_no_motion_afterwards();
 }
 
 TEST(App, TpdoMissing) {
   moving();
-  platform.drive(5).drop_tpdo(true);
+  rig.platform().drive(5).drop_tpdo(true);
   CHECK_TRUE(reach(SupervisorState::Fault, 0.05));
   check_latched(SupervisorState::Fault, Reason::DriveFault, FaultCode::DriveTpdoTimeout);
-  CHECK_EQUAL(image.config.node_id[5], statuses.back().fault_node);
+  CHECK_EQUAL(rig.image().config.node_id[5], rig.statuses.back().fault_node);
   check_no_motion_afterwards();
 }
 
 TEST(App, ADriveThatLeavesOperationEnabledWithoutAFaultIsAFault) {
   moving();
-  platform.drive(1).local_quick_stop();  // a drive-local quick stop input: no fault bit, no EMCY
+  rig.platform().drive(1).local_quick_stop();  // a drive-local quick stop input: no fault bit, no EMCY
   CHECK_TRUE(reach(SupervisorState::Fault, 0.05));
   check_latched(SupervisorState::Fault, Reason::DriveFault, FaultCode::DriveFault);
-  STRCMP_EQUAL("drive_disabled", to_string(app->master().fault().fault));
-  CHECK_EQUAL(image.config.node_id[1], statuses.back().fault_node);
+  STRCMP_EQUAL("drive_disabled", to_string(rig.app().master().fault().fault));
+  CHECK_EQUAL(rig.image().config.node_id[1], rig.statuses.back().fault_node);
   check_no_motion_afterwards();
 }
 
 TEST(App, DriveFaultByEmcy) {
   moving();
-  platform.drive(0).inject_fault(0x2310);
+  rig.platform().drive(0).inject_fault(0x2310);
   CHECK_TRUE(reach(SupervisorState::Fault, 0.05));
   check_latched(SupervisorState::Fault, Reason::DriveFault, FaultCode::DriveFault);
-  CHECK_EQUAL(0x2310u, app->master().fault().detail);
+  CHECK_EQUAL(0x2310u, rig.app().master().fault().detail);
   check_no_motion_afterwards();
 }
 
 TEST(App, BusOff) {
   moving();
-  platform.controller_endpoint().force_bus_off();
+  rig.platform().controller_endpoint().force_bus_off();
   CHECK_TRUE(reach(SupervisorState::Fault, 0.05));
   STRCMP_EQUAL("fault", to_string(state()));
-  CHECK_EQUAL(int(FaultCode::BusOff), int(app->fault_code()));
+  CHECK_EQUAL(int(FaultCode::BusOff), int(rig.app().fault_code()));
   // Nothing gets out while bus-off; the drives stop by their consumer heartbeat of the master.
   check_no_motion_afterwards();
 }
 
 TEST(App, SdoTimeoutDuringBringUp) {
-  platform.drive(4).set_sdo_mute(true);
+  rig.platform().drive(4).set_sdo_mute(true);
   launch(home());
   CHECK_TRUE(reach(SupervisorState::Fault, 1.0));
   check_latched(SupervisorState::Fault, Reason::DriveFault, FaultCode::DriveFault);
-  STRCMP_EQUAL("sdo_timeout", to_string(app->master().fault().fault));
-  CHECK_EQUAL(image.config.node_id[4], statuses.back().fault_node);
+  STRCMP_EQUAL("sdo_timeout", to_string(rig.app().master().fault().fault));
+  CHECK_EQUAL(rig.image().config.node_id[4], rig.statuses.back().fault_node);
   check_no_motion_afterwards();
 }
 
@@ -492,30 +413,30 @@ TEST(App, CorruptGainTableIsRefusedAtBootForGood) {
   static uint8_t corrupt[sizeof generated::kGainTableBlob];
   std::copy(std::begin(generated::kGainTableBlob), std::end(generated::kGainTableBlob), corrupt);
   corrupt[100] ^= 0x01;
-  image.gain_table = corrupt;
+  rig.image().gain_table = corrupt;
   launch(home());
   run_for(0.1);
-  CHECK_TRUE(app->boot_error() == BootError::GainTableInvalid);
-  CHECK_TRUE(app->gain_table_error() == GainTableError::BadCrc);
+  CHECK_TRUE(rig.app().boot_error() == BootError::GainTableInvalid);
+  CHECK_TRUE(rig.app().gain_table_error() == GainTableError::BadCrc);
   check_latched(SupervisorState::Fault, Reason::GainTableInvalid, FaultCode::GainTableInvalid);
   // No reset helps; no drive was ever started, no RPDO ever sent.
   CHECK_TRUE(mode(protocol::ModeCommandCode::ResetFault) == AckReason::WrongState);
   check_no_motion_afterwards();
-  for (const RecordingBus::Sent& s : bus.sent) CHECK_TRUE((s.frame.id & 0x780) != canopen::kRpdo1Base);
-  for (int i = 0; i < 6; ++i) CHECK_TRUE(platform.drive(i).state() != sim::Cia402State::OperationEnabled);
+  for (const RecordingBus::Sent& s : rig.bus().sent) CHECK_TRUE((s.frame.id & 0x780) != canopen::kRpdo1Base);
+  for (int i = 0; i < 6; ++i) CHECK_TRUE(rig.platform().drive(i).state() != sim::Cia402State::OperationEnabled);
 }
 
 TEST(App, AGainTableForAnotherPeriodIsRefused) {
-  image.config.ts = 0.005;  // the table was computed for ts = 0.004 s
+  rig.image().config.ts = 0.005;  // the table was computed for ts = 0.004 s
   launch(home());
   run_for(0.1);
-  CHECK_TRUE(app->boot_error() == BootError::GainTablePeriod);
+  CHECK_TRUE(rig.app().boot_error() == BootError::GainTablePeriod);
   check_latched(SupervisorState::Fault, Reason::GainTableInvalid, FaultCode::GainTableInvalid);
 }
 
 TEST(App, FkNonConvergence) {
   moving();
-  platform.drive(2).set_encoder_error(0.5);  // leg 3 reads 0.5 m longer than it is: no pose has these legs
+  rig.platform().drive(2).set_encoder_error(0.5);  // leg 3 reads 0.5 m longer than it is: no pose has these legs
   CHECK_TRUE(reach(SupervisorState::Fault, 0.05));
   check_latched(SupervisorState::Fault, Reason::FkFailed, FaultCode::FkNotConverged);
   check_no_motion_afterwards();
@@ -523,13 +444,13 @@ TEST(App, FkNonConvergence) {
 
 TEST(App, SupervisorHeartbeatLost) {
   moving();
-  heartbeat = false;
-  const uint64_t silent_since = last_heartbeat_us;
+  rig.heartbeat = false;
+  const uint64_t silent_since = rig.last_heartbeat_us;
   CHECK_TRUE(reach(SupervisorState::Fault, 0.5));
   check_latched(SupervisorState::Fault, Reason::SupervisorHeartbeatLost, FaultCode::SupervisorHeartbeatLost);
-  const uint64_t took = app->supervisor().last_transition().time_us - silent_since;
-  CHECK_TRUE(took > image.config.supervisor_heartbeat_timeout_ms * 1000u);
-  CHECK_TRUE(took <= image.config.supervisor_heartbeat_timeout_ms * 1000u + 3 * period_us);
+  const uint64_t took = rig.app().supervisor().last_transition().time_us - silent_since;
+  CHECK_TRUE(took > rig.image().config.supervisor_heartbeat_timeout_ms * 1000u);
+  CHECK_TRUE(took <= rig.image().config.supervisor_heartbeat_timeout_ms * 1000u + 3 * rig.period_us());
   check_no_motion_afterwards();
 }
 
@@ -538,7 +459,7 @@ TEST(App, EStopAndResetBackToIdle) {
   CanFrame estop;  // any frame with the E-stop identifier, even one that does not decode
   estop.id = protocol::kIdEStop;
   estop.dlc = 0;
-  CHECK_TRUE(supervisor->send(estop) == hal::CanResult::Ok);
+  CHECK_TRUE(rig.send(estop));
   CHECK_TRUE(reach(SupervisorState::EStop, 0.02));
   check_latched(SupervisorState::EStop, Reason::EStopCommanded, FaultCode::EStop);
   CHECK_TRUE(mode(protocol::ModeCommandCode::Arm) == AckReason::WrongState);

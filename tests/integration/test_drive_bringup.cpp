@@ -11,8 +11,8 @@
 #include "firmware/canopen.hpp"
 #include "firmware/drive_master.hpp"
 #include "ports/sim/simulated_platform.hpp"
-#include "tools/common/recording_bus.hpp"
 #include "tests/support/test_config.hpp"
+#include "tools/common/recording_bus.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -215,11 +215,8 @@ TEST(DriveBringUp, ACommandedLegVelocityMovesThatLegByTheExpectedDistance) {
 TEST(DriveBringUp, HeartbeatLossIsAHeartbeatFault) {
   moving();
   // Drive 4 stops producing its heartbeat (0x1017 = 0 by SDO); everything else keeps running.
-  CanFrame sdo;
-  sdo.id = canopen::kSdoRxBase + config.drives.node_id[3];
-  sdo.dlc = 8;
-  sdo.data[0] = canopen::sdo_download_request(2);
-  canopen::put_u16(sdo.data + 1, canopen::kProducerHeartbeat);
+  const CanFrame sdo =
+      canopen::sdo_request(uint8_t(config.drives.node_id[3]), false, canopen::kProducerHeartbeat, 0, 2, 0);
   CHECK_EQUAL(int(CanResult::Ok), int(bus.send(sdo)));
   const uint64_t took = detect();
   check_fault(MasterFault::HeartbeatLost, 3, 0);

@@ -9,10 +9,11 @@
 #include "firmware/app.hpp"
 #include "firmware/default_image.hpp"
 #include "firmware/drive_master.hpp"
-#include "ports/sim/simulated_platform.hpp"
 #include "platform/workspace_controller.hpp"
+#include "ports/sim/simulated_platform.hpp"
 #include "tests/support/test_config.hpp"
 #include "tools/common/mpr_fit.hpp"
+#include "tools/rig/firmware_rig.hpp"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -125,10 +126,7 @@ TEST(NoAllocation, ControlPeriodAndDriveTrafficAllocateNothing) {
 TEST(NoAllocation, TheAppsWholeCycleAllocatesNothing) {
   const AppImage image = default_image();
   const Geometry<double> g = geometry(image.config);
-  sim::SimulatedPlatformParams p = sim::default_platform_params();
-  p.first_node_id = image.config.node_id[0];
-  for (int i = 0; i < sim::kDrives; ++i) p.position_offset_m[i] = image.config.offset_m[i];
-  static sim::SimulatedPlatform platform(p);
+  static sim::SimulatedPlatform platform(simulated_platform_params(image.config));
   sim::SimCanEndpoint* supervisor = platform.network().attach();
   CHECK_TRUE(platform.reset(g, g.home, 0) == sim::ResetStatus::Ok);
   static App app(platform.controller_bus(), image);

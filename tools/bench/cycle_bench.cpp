@@ -43,11 +43,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "tools/bench/report.hpp"
 #include "firmware/app.hpp"
 #include "firmware/canopen.hpp"
 #include "firmware/default_image.hpp"
 #include "ports/sim/simulated_platform.hpp"
+#include "tools/bench/report.hpp"
+#include "tools/rig/firmware_rig.hpp"
 
 #if __has_include(<valgrind/callgrind.h>)
 #include <valgrind/callgrind.h>
@@ -93,7 +94,6 @@ const char* const kParts[] = {"cycle", "fk",     "jacobian", "reference", "mpc",
 
 volatile float g_sink;  // every timed body stores a result here, so that none of it is optimised away
 
-
 enum class Phase : uint8_t { Mpc, Pi, Stream };
 const char* key(Phase p) { return p == Phase::Mpc ? "mpc" : p == Phase::Pi ? "pi" : "stream"; }
 
@@ -121,15 +121,6 @@ class SwitchBus final : public hal::CanBus {
   }
   hal::CanResult recover() override { return inner != nullptr ? inner->recover() : hal::CanResult::Ok; }
 };
-
-sim::SimulatedPlatformParams platform_params(const FirmwareConfig& c) {
-  sim::SimulatedPlatformParams p = sim::default_platform_params();
-  p.first_node_id = c.node_id[0];
-  p.drive.counts_per_metre = c.counts_per_metre[0];
-  for (int i = 0; i < sim::kDrives; ++i) p.position_offset_m[i] = c.offset_m[i];
-  return p;
-}
-
 
 /// The controller settings the App runs with (as App::check_image builds them).
 ControllerSettings<float> controller_settings(const AppImage& image) {
@@ -220,7 +211,7 @@ class Scenario {
         callgrind_(callgrind),
         image_(default_image()),
         geometry_(geometry(image_.config)),
-        platform_(std::make_unique<sim::SimulatedPlatform>(platform_params(image_.config))) {
+        platform_(std::make_unique<sim::SimulatedPlatform>(simulated_platform_params(image_.config))) {
     period_us_ = uint64_t(std::llround(image_.config.ts * 1e6));
     supervisor_ = platform_->network().attach();
     if (supervisor_ == nullptr) throw std::runtime_error("no free endpoint for the supervisor");
@@ -460,7 +451,7 @@ class Parts {
         callgrind_(callgrind),
         geometry_(s.geometry_d().cast<float>()),
         settings_(controller_settings(s.image())),
-        probe_platform_(std::make_unique<sim::SimulatedPlatform>(platform_params(s.image().config))),
+        probe_platform_(std::make_unique<sim::SimulatedPlatform>(simulated_platform_params(s.image().config))),
         probe_(std::make_unique<DriveMaster>(probe_bus_, drive_master_config(s.image().config))) {
     for (size_t k = 0; k < s.records().size(); ++k) {
       const Record& r = s.records()[k];
@@ -895,7 +886,6 @@ Instructions run_callgrind(const Options& o) {
 }
 
 // ---- the report ---------------------------------------------------------------------------------
-
 
 std::string num(double v, const char* fmt = "%.0f") { return std::isfinite(v) ? format(fmt, v) : std::string("-"); }
 

@@ -9,7 +9,6 @@
 #include <cstdio>
 #include <fstream>
 #include <functional>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -17,9 +16,8 @@
 #include "firmware/app.hpp"
 #include "firmware/canopen.hpp"
 #include "firmware/default_image.hpp"
-#include "ports/sim/simulated_platform.hpp"
-#include "tools/common/recording_bus.hpp"
 #include "tools/demo/demos.hpp"
+#include "tools/rig/firmware_rig.hpp"
 
 namespace sixdof {
 namespace {
@@ -33,130 +31,14 @@ const char* axis_name(int i) {
   return names[i];
 }
 
-/// The App, the simulated platform and the supervising computer, stepped together.
-class Rig {
- public:
-  explicit Rig(const AppImage& image)
-      : image_(image), geometry_(geometry(image.config)), platform_(params(image.config)), bus_(platform_.controller_bus()) {
-    period_us_ = uint64_t(std::llround(image.config.ts * 1e6));
-    supervisor_ = platform_.network().attach();
-    bus_.now = &t_;
+/// The name the DBC gives a Status fault code (its value table).
+const char* fault_name(protocol::FaultCode code) {
+  const protocol::SignalDef& sig = protocol::message_def(protocol::MessageKind::Status)->signals[1];
+  for (uint8_t k = 0; k < sig.value_count; ++k) {
+    if (sig.values[k].raw == int32_t(code)) return sig.values[k].name;
   }
-  void launch(const Vector6<double>& pose) {
-    platform_.reset(geometry_, pose, t_);
-    app_ = std::make_unique<App>(bus_, image_);
-    app_->start(t_);
-  }
-  void cycle() {
-    t_ += period_us_;
-    platform_.step(t_);
-    app_->poll(t_);
-    app_->tick(t_);
-    if (heartbeat && t_ - last_heartbeat_us_ >= 50000) {
-      send(protocol::SupervisorHeartbeat{counter_++});
-      last_heartbeat_us_ = t_;
-    }
-    hal::CanFrame f;
-    while (supervisor_->receive(&f) == hal::CanResult::Ok) on_telemetry(f);
-    if (on_cycle) on_cycle();
-  }
-  bool run_until(const std::function<bool()>& done, double seconds) {
-    for (const uint64_t end = t_ + uint64_t(seconds * 1e6); t_ < end;) {
-      cycle();
-      if (done()) return true;
-    }
-    return false;
-  }
-  bool reach(SupervisorState s, double seconds) {
-    return run_until([&] { return app_->supervisor().state() == s; }, seconds);
-  }
-  void send(const hal::CanFrame& f) { supervisor_->send(f); }
-  template <class M>
-  void send(const M& m) {
-    hal::CanFrame f;
-    if (protocol::encode(m, &f) == protocol::Result::Ok) send(f);
-  }
-  /// Sends and waits two cycles for the CommandAck; UnknownCommand if none came.
-  AckReason ask(const hal::CanFrame& f) {
-    last_ack_ = {};
-    send(f);
-    cycle();
-    cycle();
-    return last_ack_.acked_id == f.id ? last_ack_.reason : AckReason::UnknownCommand;
-  }
-  template <class M>
-  AckReason ask(const M& m) {
-    hal::CanFrame f;
-    protocol::encode(m, &f);
-    return ask(f);
-  }
-  AckReason mode(protocol::ModeCommandCode c) { return ask(protocol::ModeCommand{c, counter_++}); }
-  AckReason move(const Vector6<double>& p, uint8_t id) {
-    ask(protocol::MoveTargetPosition{float(p(0)), float(p(1)), float(p(2)), id});
-    ask(protocol::MoveTargetOrientation{float(p(3)), float(p(4)), float(p(5)), id});
-    return ask(protocol::MoveExecute{id, protocol::MotionProfile::Trapezoid, 1.0f, 1.0f, 1.0f});
-  }
-  /// A velocity other than zero in an RPDO sent at or after t.
-  bool motion_commanded_since(uint64_t t) const {
-    for (const RecordingBus::Sent& s : bus_.sent) {
-      if (s.time_us >= t && (s.frame.id & 0x780) == canopen::kRpdo1Base && canopen::get_u32(s.frame.data + 2) != 0)
-        return true;
-    }
-    return false;
-  }
-
-  App& app() { return *app_; }
-  sim::SimulatedPlatform& platform() { return platform_; }
-  sim::SimCanEndpoint& supervisor() { return *supervisor_; }
-  const Vector6<double>& home() const { return geometry_.home; }
-  uint64_t now() const { return t_; }
-  double seconds() const { return double(t_) * 1e-6; }
-
-  bool heartbeat = true;
-  std::function<void()> on_cycle;
-  /// The supervisor's view: decoded reference and actual pose telemetry (the App's FK estimate).
-  struct Telemetry {
-    double t;
-    double ref[6], act[6];
-  };
-  std::vector<Telemetry> telemetry;
-
- private:
-  static sim::SimulatedPlatformParams params(const FirmwareConfig& c) {
-    sim::SimulatedPlatformParams p = sim::default_platform_params();
-    p.first_node_id = c.node_id[0];
-    p.drive.counts_per_metre = c.counts_per_metre[0];
-    for (int i = 0; i < sim::kDrives; ++i) p.position_offset_m[i] = c.offset_m[i];
-    return p;
-  }
-  void on_telemetry(const hal::CanFrame& f) {
-    protocol::CommandAck ack;
-    protocol::PoseReferencePosition rp;
-    protocol::PoseReferenceOrientation ro;
-    protocol::PoseActualPosition ap;
-    protocol::PoseActualOrientation ao;
-    if (protocol::decode(f, &ack) == protocol::Result::Ok) last_ack_ = ack;
-    // The four pose frames of one cycle arrive in identifier order: 0x050 (first) .. 0x053 (last).
-    if (protocol::decode(f, &ap) == protocol::Result::Ok) row_ = {seconds(), {}, {ap.x, ap.y, ap.z}};
-    if (protocol::decode(f, &ao) == protocol::Result::Ok) row_.act[3] = ao.roll, row_.act[4] = ao.pitch, row_.act[5] = ao.yaw;
-    if (protocol::decode(f, &rp) == protocol::Result::Ok) row_.ref[0] = rp.x, row_.ref[1] = rp.y, row_.ref[2] = rp.z;
-    if (protocol::decode(f, &ro) == protocol::Result::Ok) {
-      row_.ref[3] = ro.roll, row_.ref[4] = ro.pitch, row_.ref[5] = ro.yaw;
-      telemetry.push_back(row_);
-    }
-  }
-
-  AppImage image_;
-  Geometry<double> geometry_;
-  sim::SimulatedPlatform platform_;
-  RecordingBus bus_;
-  sim::SimCanEndpoint* supervisor_ = nullptr;
-  std::unique_ptr<App> app_;
-  uint64_t t_ = 0, period_us_ = 4000, last_heartbeat_us_ = 0;
-  uint8_t counter_ = 0;
-  protocol::CommandAck last_ack_;
-  Telemetry row_{};
-};
+  return "unknown";
+}
 
 Vector6<double> demo_target(const Vector6<double>& home) {
   Vector6<double> offset;
@@ -173,7 +55,7 @@ struct MoveFigures {
 };
 
 /// Out to the target and back home with the selected controller; figures of the outbound move.
-MoveFigures run_move(Rig& rig, const Vector6<double>& target, uint8_t id) {
+MoveFigures run_move(FirmwareRig& rig, const Vector6<double>& target, uint8_t id) {
   MoveFigures m;
   const double start = rig.seconds();
   rig.on_cycle = [&] {
@@ -185,7 +67,7 @@ MoveFigures run_move(Rig& rig, const Vector6<double>& target, uint8_t id) {
       m.peak[i] = std::fmax(m.peak[i], e);
     }
   };
-  if (rig.move(target, id) != AckReason::None) return m;
+  if (rig.move(target, id).execute.reason != AckReason::None) return m;
   m.done = rig.reach(SupervisorState::Idle, 5.0);
   rig.on_cycle = nullptr;
   m.duration_s = rig.seconds() - start;
@@ -195,13 +77,13 @@ MoveFigures run_move(Rig& rig, const Vector6<double>& target, uint8_t id) {
   return m;
 }
 
-void write_csv(const std::string& path, const std::vector<Rig::Telemetry>& rows, double from, double to) {
+void write_csv(const std::string& path, const std::vector<FirmwareRig::Telemetry>& rows, double from, double to) {
   std::ofstream o(path);
   o << "t";
   for (const char* k : {"ref", "act"})
     for (int i = 0; i < 6; ++i) o << "," << k << "_" << axis_name(i);
   o << "\n";
-  for (const Rig::Telemetry& r : rows) {
+  for (const FirmwareRig::Telemetry& r : rows) {
     if (r.t < from || r.t > to) continue;
     o << r.t - from;
     for (double v : r.ref) o << "," << v;
@@ -212,7 +94,7 @@ void write_csv(const std::string& path, const std::vector<Rig::Telemetry>& rows,
 
 struct FaultCase {
   const char* name;
-  std::function<void(Rig&)> inject;
+  std::function<void(FirmwareRig&)> inject;
   bool during_bring_up = false;
 };
 
@@ -224,7 +106,7 @@ int run_firmware_demo(const std::string& out) {
               image.config.ts * 1e3, image.config.bitrate);
 
   // --- bring-up, homing, the move with MPC and with PI ---
-  Rig rig(image);
+  FirmwareRig rig(image);
   rig.launch(rig.home());
   if (!rig.reach(SupervisorState::Idle, 10.0)) {
     std::printf("bring-up failed: %s\n", to_string(rig.app().supervisor().reason()));
@@ -265,33 +147,28 @@ int run_firmware_demo(const std::string& out) {
   // --- the fault table ---
   const std::vector<FaultCase> faults = {
       {"drive 4 heartbeat off (0x1017 = 0)",
-       [](Rig& r) {
-         hal::CanFrame sdo;
-         sdo.id = canopen::kSdoRxBase + 4;
-         sdo.dlc = 8;
-         sdo.data[0] = canopen::sdo_download_request(2);
-         canopen::put_u16(sdo.data + 1, canopen::kProducerHeartbeat);
-         r.send(sdo);
+       [](FirmwareRig& r) {
+         r.send(canopen::sdo_request(r.image().config.node_id[3], false, canopen::kProducerHeartbeat, 0, 2, 0));
        }},
-      {"drive 6 TPDO1 dropped", [](Rig& r) { r.platform().drive(5).drop_tpdo(true); }},
-      {"drive 1 EMCY 0x2310", [](Rig& r) { r.platform().drive(0).inject_fault(0x2310); }},
-      {"drive 2 local quick stop (no fault)", [](Rig& r) { r.platform().drive(1).local_quick_stop(); }},
-      {"controller bus-off", [](Rig& r) { r.platform().controller_endpoint().force_bus_off(); }},
-      {"drive 5 SDO mute at bring-up", [](Rig& r) { r.platform().drive(4).set_sdo_mute(true); }, true},
-      {"encoder of leg 3 off by 0.5 m", [](Rig& r) { r.platform().drive(2).set_encoder_error(0.5); }},
-      {"supervisor heartbeat stops", [](Rig& r) { r.heartbeat = false; }},
-      {"E-stop frame", [](Rig& r) {
+      {"drive 6 TPDO1 dropped", [](FirmwareRig& r) { r.platform().drive(5).drop_tpdo(true); }},
+      {"drive 1 EMCY 0x2310", [](FirmwareRig& r) { r.platform().drive(0).inject_fault(0x2310); }},
+      {"drive 2 local quick stop (no fault)", [](FirmwareRig& r) { r.platform().drive(1).local_quick_stop(); }},
+      {"controller bus-off", [](FirmwareRig& r) { r.platform().controller_endpoint().force_bus_off(); }},
+      {"drive 5 SDO mute at bring-up", [](FirmwareRig& r) { r.platform().drive(4).set_sdo_mute(true); }, true},
+      {"encoder of leg 3 off by 0.5 m", [](FirmwareRig& r) { r.platform().drive(2).set_encoder_error(0.5); }},
+      {"supervisor heartbeat stops", [](FirmwareRig& r) { r.heartbeat = false; }},
+      {"E-stop frame", [](FirmwareRig& r) {
          hal::CanFrame f;
          f.id = protocol::kIdEStop;
          r.send(f);
        }}};
   std::printf("\nFault table (each on a fresh rig, injected during the move unless noted):\n");
-  std::printf("%-34s | %-7s %-26s %-24s %4s | %9s %9s %8s\n", "fault", "state", "reason", "Status fault code",
-              "node", "detected", "at rest", "motion?");
+  std::printf("%-34s | %-7s %-26s %-24s %4s | %9s %9s %8s\n", "fault", "state", "reason", "Status fault code", "node",
+              "detected", "at rest", "motion?");
   nlohmann::json table = nlohmann::json::array();
   bool all_safe = true;
   for (const FaultCase& fc : faults) {
-    Rig r(image);
+    FirmwareRig r(image);
     double injected = 0;
     if (fc.during_bring_up) {
       fc.inject(r);
@@ -305,25 +182,14 @@ int run_firmware_demo(const std::string& out) {
     }
     injected = r.seconds();
     if (!fc.during_bring_up) fc.inject(r);
-    const bool latched = r.run_until(
-        [&] { return r.app().supervisor().must_halt(); }, 2.0);
+    const bool latched = r.run_until([&] { return r.app().supervisor().must_halt(); }, 2.0);
     const uint64_t detected_us = r.app().supervisor().last_transition().time_us;
     const double detected_ms = latched ? (double(detected_us) * 1e-6 - injected) * 1e3 : -1;
     const bool rest = r.run_until([&] { return r.platform().plant().velocities().cwiseAbs().maxCoeff() < 1e-9; }, 2.0);
     const double rest_ms = rest ? (r.seconds() - double(detected_us) * 1e-6) * 1e3 : -1;
     r.run_until([] { return false; }, 0.3);
     const bool motion = r.motion_commanded_since(detected_us);
-    const char* code = "";
-    switch (r.app().fault_code()) {
-      case protocol::FaultCode::DriveFault: code = "DriveFault"; break;
-      case protocol::FaultCode::DriveHeartbeatLost: code = "DriveHeartbeatLost"; break;
-      case protocol::FaultCode::DriveTpdoTimeout: code = "DriveTpdoTimeout"; break;
-      case protocol::FaultCode::SupervisorHeartbeatLost: code = "SupervisorHeartbeatLost"; break;
-      case protocol::FaultCode::FkNotConverged: code = "FkNotConverged"; break;
-      case protocol::FaultCode::BusOff: code = "BusOff"; break;
-      case protocol::FaultCode::EStop: code = "EStop"; break;
-      default: code = "other"; break;
-    }
+    const char* code = fault_name(r.app().fault_code());
     all_safe = all_safe && latched && rest && !motion;
     std::printf("%-34s | %-7s %-26s %-24s %4u | %6.0f ms %6.0f ms %8s\n", fc.name,
                 to_string(r.app().supervisor().state()), to_string(r.app().supervisor().reason()), code,
@@ -337,8 +203,9 @@ int run_firmware_demo(const std::string& out) {
                      {"at_rest_ms", rest_ms},
                      {"motion_commanded_after", motion}});
   }
-  std::printf("(detected: from the injection to the latched state; at rest: from detection until every leg's "
-              "velocity is 0;\n motion?: any RPDO with a velocity other than 0 from the detection on)\n");
+  std::printf(
+      "(detected: from the injection to the latched state; at rest: from detection until every leg's "
+      "velocity is 0;\n motion?: any RPDO with a velocity other than 0 from the detection on)\n");
   std::printf("every fault latched, stopped the legs and commanded no motion afterwards: %s\n",
               all_safe ? "yes" : "NO");
   result["faults"] = table;
