@@ -282,7 +282,10 @@ void App::log_transitions() {
   e.from = to_string(t.from);
   e.to = to_string(t.to);
   e.reason = to_string(t.reason);
-  if (boot_error_ != BootError::None) {
+  if (boot_error_ == BootError::GainTableInvalid) {  // why the table was refused (an old version: regenerate it)
+    e.detail_name = "gain_table";
+    e.detail = to_string(gain_error_);
+  } else if (boot_error_ != BootError::None) {
     e.detail_name = "boot";
     e.detail = to_string(boot_error_);
   } else if (t.to == SupervisorState::Fault && t.reason == Reason::DriveFault) {

@@ -117,15 +117,18 @@ void Motion::start_homing(const Vector6<float>& lengths, uint64_t now, Superviso
 
 bool Motion::track_progress(uint64_t now, Supervisor& supervisor) {
   constexpr MotionTolerances tol{};
-  in_position_ =
-      all_below(cycle_.pose - target_, tol.position, tol.angle) && all_below(cycle_.pose_rate, tol.velocity, tol.rate);
+  // In position: every axis held still on target, inside its HoldWindow (µm, µrad; the controller's
+  // settings). Homing needs only to get near home (the tolerances), whatever the law can reach.
+  in_position_ = cycle_.held == 0x3F;
+  const bool near = in_position_ || (all_below(cycle_.pose - target_, tol.position, tol.angle) &&
+                                     all_below(cycle_.pose_rate, tol.velocity, tol.rate));
   // On the controller's clock: past the planned end, and past it by the settling time.
   const float t = time(now), end = controller_.trajectory().duration();
   const bool past_end = t >= end;
   const bool settled_out = t > end + float(tol.settle_us) / 1e6f;
   switch (supervisor.state()) {
     case SupervisorState::Homing:
-      if (past_end && in_position_) {
+      if (past_end && near) {
         supervisor.homing_finished(true, now);
         controller_.hold(target_);  // Idle: hold home; restart the clock so it never grows large
         begin(now);
@@ -215,18 +218,35 @@ Refusal Motion::stop(Reason reason, uint64_t now, Supervisor& supervisor) {
   const bool running = supervisor.state() == SupervisorState::Running;
   const Refusal r = supervisor.stop(now, reason);
   if (!running || r != Refusal::None) return r;
-  // Hold the pose the platform brakes to: p + v|v| / (2 a) with a the planning deceleration
-  // (kPlanAccelerationFraction of the limit, as a planned move brakes), kept inside the workspace box.
+  // Brake along a planned reference, not onto a step (a controller's unconstrained law asked to jump to a
+  // pose at speed saturates and runs past it): every axis decelerates from its measured rate v to rest in
+  // the same time T = max |v| / a (v: the rate last commanded, which the drives still follow; a: the planning deceleration, kPlanAccelerationFraction of the limit, as
+  // a planned move brakes). The reference is the second half of a rest-to-rest plan from p − v·T/2 to
+  // p + v·T/2 with the velocity limit |v| and the acceleration |v|/T: a triangle whose peak, |v| at T, is
+  // where the platform is now. Where that stop pose is outside the workspace box or unreachable, it holds
+  // the pose it is at.
   const FirmwareConfig& c = *config_;
-  Vector6<float> stop = cycle_.pose;
+  float brake_time = 0;
   for (int i = 0; i < kAxes; ++i) {
-    const float v = cycle_.pose_rate(i);
-    const float lo = c.home[i] - c.workspace_half_range[i], hi = c.home[i] + c.workspace_half_range[i];
-    stop(i) += v * std::fabs(v) / (2.0f * kPlanAccelerationFraction * c.max_acceleration[i]);
-    stop(i) = stop(i) < lo ? lo : (stop(i) > hi ? hi : stop(i));
+    const float t = std::fabs(cycle_.axis_velocity(i)) / (kPlanAccelerationFraction * c.max_acceleration[i]);
+    brake_time = t > brake_time ? t : brake_time;
   }
-  if (check_pose(stop) != AckReason::None) stop = cycle_.pose;
-  controller_.hold(stop);
+  Vector6<float> from = cycle_.pose, stop = cycle_.pose;
+  std::array<AxisLimits<float>, kAxes> limits = planning_limits(c, 1, 1, 1);
+  for (int i = 0; brake_time > 0 && i < kAxes; ++i) {
+    const float v = cycle_.axis_velocity(i), half = v * brake_time / 2;
+    if (std::fabs(v) > 1e-6f * c.max_velocity[i]) limits[size_t(i)] = {std::fabs(v), std::fabs(v) / brake_time, 1e9f};
+    from(i) -= half;
+    stop(i) += half;
+  }
+  Trajectory<float> path;
+  if (brake_time > 0 && check_pose(stop) == AckReason::None &&
+      path.plan(from, stop, limits, ProfileShape::Trapezoidal) == PlanError::None) {
+    controller_.follow(path, -path.duration() / 2);
+  } else {
+    stop = cycle_.pose;
+    controller_.hold(stop);
+  }
   target_ = stop;
   streaming_ = false;
   rest_cycles_ = 0;

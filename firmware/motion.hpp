@@ -18,7 +18,9 @@
 
 namespace sixdof {
 
-/// Tolerances of "in position" (end of a move, of homing) and "at rest" (end of a stop).
+/// "In position", the end of a move, is every axis held on target (the controller's HoldWindow: a few µm
+/// and µrad). These are the looser tolerances of the end of homing (near home) and of "at rest" (the end
+/// of a stop).
 struct MotionTolerances {
   float position = 1e-3f;               ///< m
   float angle = 3.5e-3f;                ///< rad (0.2°)

@@ -42,6 +42,11 @@ struct FkOptions {
   /// farther than max_offset from the guess, is no platform pose: diverged.
   S max_angle = S(1.2);
   S max_offset = S(2);
+  /// Newton steps taken even when the guess already meets the tolerance. The control cycle takes one: a
+  /// guess accepted as it is would leave the pose wherever it lies inside the tolerance (a leg residual
+  /// up to 1 µm, a few µm of pose), an offset that a controller holding µm at rest would act on. With a
+  /// `refine` step that serves the guess (forward_kinematics), that step is its factors' solve only.
+  int min_iterations = 0;
 };
 
 template <class S>
@@ -55,19 +60,31 @@ struct FkResult {
 
 /// The last Newton step's Jacobian and its LU factors: at the iterate before the answer, which a warm
 /// start from a predicted pose leaves micrometres from it. The control cycle reuses them for the pose rates
-/// and the leg velocities instead of building and factoring the Jacobian again (valid: a step was taken).
+/// and the leg velocities instead of building and factoring the Jacobian again (valid: a step was taken),
+/// and for the next cycles' refining steps while the pose stays within kNewtonReuse of `at`.
 template <class S>
 struct NewtonStep {
   Matrix6<S> jacobian;
   LuSolver<S, 6> lu;
   bool valid = false;
-  S size = S(0);  ///< max |correction| of that step (m, rad): how far the answer is from where J was taken
+  Vector6<S> at = Vector6<S>::Zero();  ///< the pose J was taken at
 };
+
+/// How far (m, rad; each coordinate) from where a Jacobian was taken it still serves: its entries change
+/// by a relative ~distance / leg length, 2e-4 at most, well below what the measured leg rates resolve, and
+/// a Newton step with it still converges (at a rate of about that relative error per step).
+template <class S>
+constexpr S kNewtonReuse = S(1e-4);
+
+template <class S>
+bool serves(const NewtonStep<S>* step, const Vector6<S>& pose) {
+  return step != nullptr && step->valid && (pose - step->at).cwiseAbs().maxCoeff() <= kNewtonReuse<S>;
+}
 
 template <class S>
 FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6<S>>& measured,
                                const non_deduced_t<Vector6<S>>& guess, const FkOptions<S>& options = FkOptions<S>(),
-                               NewtonStep<S>* last_step = nullptr) {
+                               NewtonStep<S>* last_step = nullptr, const NewtonStep<S>* refine = nullptr) {
   using std::abs;
   FkResult<S> r;
   r.pose = guess;
@@ -87,9 +104,17 @@ FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6
       return r;
     }
     if (r.residual <= options.tolerance) {
-      r.converged = true;
-      r.reason = FkReason::Converged;
-      return r;
+      // Within the tolerance already; a refining step left to take uses `refine`'s factors when they serve.
+      const bool refined = r.iterations < options.min_iterations && serves(refine, r.pose);
+      if (refined) {
+        r.pose -= refine->lu.solve(error);
+        ++r.iterations;
+      }
+      if (refined || r.iterations >= options.min_iterations) {
+        r.converged = true;
+        r.reason = FkReason::Converged;
+        return r;
+      }
     }
     if (r.iterations == options.max_iterations) {
       r.reason = FkReason::MaxIterations;
@@ -102,9 +127,8 @@ FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6
       return r;
     }
     step.valid = true;
-    const Vector6<S> correction = step.lu.solve(error);
-    step.size = correction.cwiseAbs().maxCoeff();
-    r.pose -= correction;
+    step.at = r.pose;
+    r.pose -= step.lu.solve(error);
     ++r.iterations;
     const bool wild = euler_of(r.pose).cwiseAbs().maxCoeff() > options.max_angle ||
                       (position_of(r.pose) - position_of(guess)).cwiseAbs().maxCoeff() > options.max_offset;

@@ -40,6 +40,9 @@ class PiController {
     return c;
   }
 
+  /// Held still on target (HoldWindow): the output is 0, the integral kept for when control resumes.
+  void hold() { last_ = S(0); }
+
   S integral() const { return integral_; }
 
  private:

@@ -46,6 +46,25 @@ inline const char* to_string(CycleStatus s) {
   return "unknown";
 }
 
+/// Holding still on target. Once an axis's reference has stopped (past the plan's end), an axis that is
+/// on target and at rest is held: its command is exactly 0 and its integrator (the offset-free law's z,
+/// the PI integral) keeps its value, until its filtered error leaves `out` or a new motion starts.
+/// Friction (stiction) keeps a leg commanded to zero where it is, so the legs stop and stay: no integrator
+/// creeps through the break-away force into a limit cycle. On target and at rest: the filtered error
+/// |ē| ≤ `in`, the error |e| ≤ `out`, and the filtered rate |v̄| ≤ `rate` (an axis still coasting
+/// through the window is not held; its set-point may be anything below the break-away). ē and v̄ go through a first-order filter of
+/// weight `filter` per period (it averages the encoder noise: ~1 µm, a few µm on x and y). A window of 0
+/// turns holding off for that kind of axis.
+template <class S>
+struct HoldWindow {
+  S linear_in = S(2e-6), linear_out = S(4.5e-6), linear_rate = S(5e-4);     ///< m, m/s
+  S angular_in = S(6e-6), angular_out = S(1.5e-5), angular_rate = S(2.5e-3);  ///< rad (0.00034°, 0.00086°), rad/s
+  S filter = S(0.125);                                                        ///< of the new value per period
+  /// The offset-free law integrates the error only within this zone of the stopped reference (a stop's
+  /// braking or a step to a new hold pose is no error to integrate).
+  S linear_zone = S(5e-4), angular_zone = S(1.75e-3);  ///< m (0.5 mm), rad (0.1°)
+};
+
 template <class S>
 struct ControllerSettings {
   S ts = S(0.01);  ///< control period, s
@@ -55,7 +74,8 @@ struct ControllerSettings {
   MpcGainRow<S> mpc[kAxes];             ///< per pose axis
   PiGains<S> pi[kAxes] = {};
   S max_leg_velocity = S(0.3);  ///< m/s, the drives' limit
-  FkOptions<S> fk;
+  FkOptions<S> fk{S(1e-6), 12, S(1.2), S(2), 1};  ///< one Newton step at least (FkOptions::min_iterations)
+  HoldWindow<S> hold;
 };
 
 template <class S>
@@ -69,6 +89,7 @@ struct CycleResult {
   Vector6<S> acceleration = Vector6<S>::Zero();   ///< U per axis after limits
   Vector6<S> axis_velocity = Vector6<S>::Zero();  ///< Vr per axis
   uint8_t saturated = 0;                          ///< bit per axis: a limit was active
+  uint8_t held = 0;  ///< bit per axis: held still on target (HoldWindow), its command 0
   bool leg_speed_limited = false;
   int fk_iterations = 0;
   bool fk_cold_start = false;  ///< the MPR seed was needed
@@ -84,13 +105,14 @@ struct PoseEstimate {
 };
 
 /// 1. Forward kinematics: Newton–Raphson warm-started from `guess` (the predicted pose); on failure retried
-/// from the MPR seed (when there is one). `last_step` (optional) receives the last Newton step's factors.
+/// from the MPR seed (when there is one). `last_step` (optional) receives the last Newton step's factors;
+/// `refine` (optional) are earlier factors for a refining step (FkOptions::min_iterations).
 template <class S>
 PoseEstimate<S> estimate_pose(const Geometry<S>& g, const MprSeed<S>* seed, const Vector6<S>& leg_length,
                               const Vector6<S>& guess, const FkOptions<S>& options,
-                              NewtonStep<S>* last_step = nullptr) {
+                              NewtonStep<S>* last_step = nullptr, const NewtonStep<S>* refine = nullptr) {
   PoseEstimate<S> e;
-  e.fk = forward_kinematics(g, leg_length, guess, options, last_step);
+  e.fk = forward_kinematics(g, leg_length, guess, options, last_step, refine);
   e.iterations = e.fk.iterations;
   if (!e.fk.converged && seed != nullptr) {
     e.fk = forward_kinematics(g, leg_length, (*seed)(leg_length), options, last_step);
@@ -102,13 +124,11 @@ PoseEstimate<S> estimate_pose(const Geometry<S>& g, const MprSeed<S>* seed, cons
 
 /// 2. The Jacobian at `pose` and the pose rates that explain the measured leg rates, J·q̇ = l̇; false
 /// when J cannot be factored (a singular pose). With `fk_step` (the FK's last Newton step) taken within
-/// kReuseStep of `pose`, its Jacobian and factors are used instead of new ones: J's entries change by a
-/// relative ~|step|/leg length, 2e-4 at most, well below what the measured leg rates resolve.
+/// kNewtonReuse of `pose`, its Jacobian and factors are used instead of new ones.
 template <class S>
 bool pose_rates(const Geometry<S>& g, const Vector6<S>& pose, const Vector6<S>& leg_rate, Matrix6<S>* j,
                 Vector6<S>* rate, const NewtonStep<S>* fk_step = nullptr) {
-  constexpr S kReuseStep = S(1e-4);  // m, rad
-  if (fk_step != nullptr && fk_step->valid && fk_step->size <= kReuseStep) {
+  if (serves(fk_step, pose)) {
     *j = fk_step->jacobian;
     *rate = fk_step->lu.solve(leg_rate);
     return true;
@@ -125,8 +145,8 @@ bool pose_rates(const Geometry<S>& g, const Vector6<S>& pose, const Vector6<S>& 
 /// law with the limits. (The PI law is PiController::step.)
 template <class S>
 VelocityCommand<S> mpc_command(const ControllerSettings<S>& c, int axis, const S* window, S position, S velocity,
-                               S previous_command) {
-  const S u = mpc_acceleration(c.mpc[axis], position, velocity, window);
+                               S previous_command, S integral = S(0)) {
+  const S u = mpc_acceleration(c.mpc[axis], position, velocity, window, previous_command, integral);
   return velocity_command(c.law, u, velocity, previous_command, c.ts, c.limits[axis]);
 }
 
@@ -215,6 +235,11 @@ class WorkspaceController {
     pose_ = pose;
     pose_rate_ = Vector6<S>::Zero();
     last_command_ = Vector6<S>::Zero();
+    integral_.setZero();
+    steps_[0].valid = steps_[1].valid = false;
+    filtered_error_ = Vector6<S>::Zero();
+    filtered_rate_ = Vector6<S>::Zero();
+    held_ = 0;
     for (PiController<S>& p : pi_) p.reset();
     hold(pose);
   }
@@ -224,9 +249,12 @@ class WorkspaceController {
     trajectory_ = trajectory;
     start_ = start;
     windows_.invalidate();
+    integral_.setZero();
   }
-  /// Plans nothing; keeps the platform at `pose`.
+  /// Plans nothing; keeps the platform at `pose`. Holding the end of the current plan keeps the offset-
+  /// free law's integral; holding another pose (a stream's next set-point, a stop) starts it from 0.
   void hold(const Vector6<S>& pose) {
+    if (!(trajectory_.at(trajectory_.duration()).position == pose)) integral_.setZero();
     // A zero-length plan of finite poses cannot fail; its limits are never used.
     std::array<AxisLimits<S>, kAxes> unused;
     for (auto& l : unused) l = AxisLimits<S>{S(1), S(1), S(1)};
@@ -239,11 +267,17 @@ class WorkspaceController {
   S trajectory_start() const { return start_; }
 
   CycleResult<S> step(const ControllerSettings<S>& c, const Vector6<S>& leg_length, const Vector6<S>& leg_rate, S now) {
+    using std::abs;
     CycleResult<S> r;
     // 1. Forward kinematics from the predicted pose (one period on at the last pose rate).
-    NewtonStep<S> fk_step;
+    // The Newton step it takes goes into the other of the two buffers; the last one taken refines a guess
+    // already within the tolerance (FkOptions::min_iterations) without a new Jacobian.
+    NewtonStep<S>& fk_step = steps_[1 - current_step_];
+    const NewtonStep<S>& kept = steps_[current_step_];
+    fk_step.valid = false;
     const Vector6<S> guess = pose_ + pose_rate_ * c.ts;
-    const PoseEstimate<S> e = estimate_pose(*geometry_, seed_, leg_length, guess, c.fk, &fk_step);
+    const PoseEstimate<S> e = estimate_pose(*geometry_, seed_, leg_length, guess, c.fk, &fk_step, &kept);
+    if (fk_step.valid) current_step_ = 1 - current_step_;
     r.fk_iterations = e.iterations;
     r.fk_cold_start = e.cold_start;
     if (!e.fk.converged) return stop(r, CycleStatus::FkFailed);
@@ -251,7 +285,8 @@ class WorkspaceController {
     r.pose = pose_;
     // 2. Pose rates.
     Matrix6<S> j;
-    if (!pose_rates(*geometry_, pose_, leg_rate, &j, &r.pose_rate, &fk_step)) return stop(r, CycleStatus::Singular);
+    if (!pose_rates(*geometry_, pose_, leg_rate, &j, &r.pose_rate, &steps_[current_step_]))
+      return stop(r, CycleStatus::Singular);
     pose_rate_ = r.pose_rate;
     // 3. The reference at the controller's time (under MPC the first sample of each window).
     const S t = now - start_;
@@ -268,10 +303,21 @@ class WorkspaceController {
       r.reference = ref.position;
       r.reference_rate = ref.velocity;
     }
-    // 4. Per axis: MPC on the reference window, or PI; the velocity law with the limits.
+    // 4. Per axis: held still on target, or MPC on the reference window, or PI; the velocity law with
+    // the limits.
+    const bool resting = t >= trajectory_.duration();
+    update_hold(c.hold, resting, r.reference, r.pose_rate);
+    r.held = held_;
     for (int i = 0; i < kAxes; ++i) {
-      const VelocityCommand<S> v = mpc ? mpc_command(c, i, windows_.window(i), pose_(i), r.pose_rate(i), last_command_(i))
-                                       : pi_[i].step(c.pi[i], r.reference(i), pose_(i), c.ts, c.limits[i]);
+      if ((held_ & (1u << i)) != 0) {
+        r.acceleration(i) = S(0);
+        r.axis_velocity(i) = S(0);
+        pi_[i].hold();
+        continue;
+      }
+      const VelocityCommand<S> v =
+          mpc ? mpc_command(c, i, windows_.window(i), pose_(i), r.pose_rate(i), last_command_(i), integral_(i))
+              : pi_[i].step(c.pi[i], r.reference(i), pose_(i), c.ts, c.limits[i]);
       r.acceleration(i) = v.acceleration;
       r.axis_velocity(i) = v.velocity;
       if (v.saturated) r.saturated |= uint8_t(1u << i);
@@ -279,18 +325,56 @@ class WorkspaceController {
     last_command_ = r.axis_velocity;
     // 5. Leg velocities, scaled together to the drives' limit.
     r.leg_velocity = leg_velocities(j, r.axis_velocity, c.max_leg_velocity, &r.leg_speed_limited);
+    // The offset-free law's integral of the error, z(k+1) = z(k) + ts·(s(k) − s_r(k)), once the reference
+    // has stopped (a new motion starts it from 0: the move itself is followed by the rows' feed-forward
+    // and feedback). Anti-windup by conditional integration: an axis whose command a limit changed or
+    // that is held, or every axis when the legs' speed limit scaled the command down, keeps its z.
+    if (mpc && resting && !r.leg_speed_limited) {
+      for (int i = 0; i < kAxes; ++i) {
+        const S error = pose_(i) - r.reference(i);
+        const S zone = i < 3 ? c.hold.linear_zone : c.hold.angular_zone;
+        if (c.mpc[i].law == MpcLaw::OffsetFree && ((r.saturated | r.held) & (1u << i)) == 0 && abs(error) <= zone)
+          integral_(i) += c.ts * error;
+      }
+    }
     return r;
   }
 
   const Vector6<S>& pose() const { return pose_; }
 
  private:
+  /// HoldWindow: the filtered errors and rates, and which axes are held; `resting`: the reference has
+  /// stopped.
+  void update_hold(const HoldWindow<S>& w, bool resting, const Vector6<S>& reference, const Vector6<S>& rate) {
+    using std::abs;
+    filtered_error_ += w.filter * ((pose_ - reference) - filtered_error_);
+    filtered_rate_ += w.filter * (rate - filtered_rate_);
+    if (!resting) {  // nothing is held while the reference moves
+      held_ = 0;
+      return;
+    }
+    for (int i = 0; i < kAxes; ++i) {
+      const bool linear = i < 3;
+      const S in = linear ? w.linear_in : w.angular_in, out = linear ? w.linear_out : w.angular_out;
+      const S still = linear ? w.linear_rate : w.angular_rate;
+      const uint8_t bit = uint8_t(1u << i);
+      const S f = abs(filtered_error_(i));
+      if (!(in > S(0)) || ((held_ & bit) != 0 && !(f <= out))) {
+        held_ = uint8_t(held_ & ~bit);
+      } else if (f <= in && abs(pose_(i) - reference(i)) <= out && abs(filtered_rate_(i)) <= still) {
+        held_ = uint8_t(held_ | bit);
+      }
+    }
+  }
+
   CycleResult<S> stop(CycleResult<S>& r, CycleStatus status) {
     r.status = status;
     r.pose = pose_;
     r.leg_velocity.setZero();
     pose_rate_.setZero();
     last_command_.setZero();
+    integral_.setZero();
+    held_ = 0;
     return r;
   }
 
@@ -299,6 +383,12 @@ class WorkspaceController {
   Vector6<S> pose_ = Vector6<S>::Zero();
   Vector6<S> pose_rate_ = Vector6<S>::Zero();  ///< the last estimate, for the next period's FK guess
   Vector6<S> last_command_ = Vector6<S>::Zero();
+  Vector6<S> integral_ = Vector6<S>::Zero();  ///< per axis z, the offset-free law's integral of the error
+  NewtonStep<S> steps_[2];                    ///< the FK's last Newton step, and the buffer for the next
+  int current_step_ = 0;
+  Vector6<S> filtered_error_ = Vector6<S>::Zero();  ///< HoldWindow's ē
+  Vector6<S> filtered_rate_ = Vector6<S>::Zero();   ///< HoldWindow's v̄
+  uint8_t held_ = 0;                                ///< bit per axis: held (HoldWindow)
   PiController<S> pi_[kAxes];
   Trajectory<S> trajectory_;
   S start_ = S(0);

@@ -15,7 +15,7 @@ namespace sixdof {
   template JacobianResult<S> checked_jacobian(const Geometry<S>&, const non_deduced_t<Vector6<S>>&); \
   template FkResult<S> forward_kinematics(const Geometry<S>&, const non_deduced_t<Vector6<S>>&,      \
                                           const non_deduced_t<Vector6<S>>&, const FkOptions<S>&,     \
-                                          NewtonStep<S>*);                                           \
+                                          NewtonStep<S>*, const NewtonStep<S>*);                      \
   template class MprSeed<S, 2>;                                                                      \
   template Geometry<S> symmetric_geometry(S, S, S, S, S, S, const non_deduced_t<Vector6<S>>&);
 

@@ -6,6 +6,7 @@
 // from the moment of detection carries quick stop and zero velocity, and the legs come to rest.
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <string>
 #include <vector>
@@ -176,13 +177,33 @@ TEST(App, LogsEverySupervisorTransitionAsNamesForThePortToFormat) {
   launch(home());
   run_for(0.1);
   CHECK_EQUAL(1u, log.lines.size());
-  STRCMP_CONTAINS(" supervisor boot -> fault (gain_table_invalid) boot: gain_table_invalid", log.lines[0].c_str());
+  STRCMP_CONTAINS(" supervisor boot -> fault (gain_table_invalid) gain_table: axis count or horizon capacity mismatch", log.lines[0].c_str());
+  // A table of version 1 (rows for the paper's law, no law field) with a CRC that fits: refused, never
+  // misread, and the reason says what to do.
+  static uint8_t old[sizeof generated::kGainTableBlob];
+  std::copy(std::begin(generated::kGainTableBlob), std::end(generated::kGainTableBlob), old);
+  old[4] = 1;
+  old[5] = 0;
+  std::memset(old + 20, 0, 4);
+  const uint32_t crc = crc32(old, sizeof old);
+  std::memcpy(old + 20, &crc, 4);
+  rig.image().gain_table = old;
+  log.lines.clear();
+  launch(home());
+  run_for(0.1);
+  STRCMP_EQUAL("fault", to_string(state()));
+  CHECK_TRUE(rig.app().gain_table_error() == GainTableError::OldVersion);
+  CHECK_EQUAL(1u, log.lines.size());
+  STRCMP_CONTAINS("gain_table: format version 1 (before the offset-free law): regenerate it", log.lines[0].c_str());
+  CHECK_TRUE(rig.platform().plant().velocities().cwiseAbs().maxCoeff() == 0);
 }
 
 TEST(App, HomesFromAnywhereInTheWorkspace) {
   boot(home() + offset(0.04, -0.03, -0.03, 0.05, 0.04, -0.08));
   check_at(home());
-  CHECK_TRUE(rig.app().in_position());
+  // Homing ends near home; holding it in Idle, the platform settles on it and is held in position.
+  CHECK_TRUE(run_until([&] { return rig.app().in_position(); }, 0.5));
+  for (int i = 0; i < 6; ++i) DOUBLES_EQUAL(home()(i), pose()(i), i < 3 ? 5e-6 : 1.75e-5);
 }
 
 TEST(App, HomesFromAReachablePoseOutsideTheCommandBox) {
@@ -242,7 +263,7 @@ TEST(App, AStopBringsTheMoveToRestAndIdle) {
   CHECK_TRUE(mode(protocol::ModeCommandCode::Stop) == AckReason::None);
   CHECK_TRUE(state() == SupervisorState::Stopping);
   // It brakes onto the hold pose without running past it and coming back.
-  const Vector6<float> hold = rig.app().trajectory().at(0).position;
+  const Vector6<float> hold = rig.app().trajectory().at(rig.app().trajectory().duration()).position;
   double overshoot = 0;
   const Vector6<double> from = pose();
   CHECK_TRUE(run_until(

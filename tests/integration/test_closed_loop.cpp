@@ -89,6 +89,35 @@ TEST(ClosedLoop, MpcBeatsPiOnEveryAxisOfTheFirmwareScenario) {
   }
 }
 
+TEST(ClosedLoop, TheOffsetFreeMpcStopsOnTargetAndStaysStill) {
+  // The firmware's default law on the default plant (Coulomb friction and stiction, 1 µm encoder + noise):
+  // from 0.2 s after each planned end every axis within 5 µm and 0.001° of its target, the leg set-points
+  // 0 by then and 0 from then on (held; no hunting).
+  for (const AxisGains& a : firmware_table().axis) CHECK_TRUE(a.row.law == MpcLaw::OffsetFree);
+  const SimResult r = simulate_firmware(ControllerKind::Mpc);
+  CHECK_TRUE(r.ok);
+  CHECK_EQUAL(firmware().moves.size(), r.move_ends.size());
+  for (const MoveEnd& m : r.move_ends) {
+    for (int i = 0; i < kAxes; ++i) CHECK_TRUE(m.max_error_after_200ms[i] <= (i < 3 ? 0.005 : 0.001));
+    CHECK_TRUE(m.settle_s >= 0 && m.settle_s <= 0.2);
+    CHECK_EQUAL(0, m.command_restarts);
+  }
+  // The paper's law with rows tuned the same way (the same tuning file, its law switched, the same
+  // budget) stops short and keeps commanding the legs (stiction: its set-point creeps through the
+  // break-away), and follows the moves worse on every axis.
+  TuneConfig c = load_tune_config(kRoot + "/firmware/config/tuning.toml");
+  c.law = MpcLaw::Paper;
+  c.horizon_min = 1;
+  const GainTable paper_rows = tune(c).table;
+  Scenario s = firmware();
+  const SimResult p = run_closed_loop(s, controller_settings(s, &paper_rows), false);
+  CHECK_TRUE(p.ok);
+  double paper_worst = 0;
+  for (const MoveEnd& m : p.move_ends) paper_worst = std::fmax(paper_worst, m.max_error_after_200ms[0]);
+  CHECK_TRUE(paper_worst > 0.005);
+  for (int i = 0; i < kAxes; ++i) CHECK_TRUE(r.axes[i].cumulative_abs_error < p.axes[i].cumulative_abs_error);
+}
+
 TEST(ClosedLoop, BothControllersArriveAndStayWithinTheLimits) {
   for (ControllerKind kind : {ControllerKind::Mpc, ControllerKind::Pi}) {
     const SimResult r = simulate(kind);

@@ -5,11 +5,13 @@ usage: compare_scenario.py --qemu qemu-system-arm --elf sixdof-mps2-an386.elf --
        [--max-mean-instructions N]   (the budget of the App's own instructions per cycle)
 Runs the scenario of ports/sim/board_scenario.hpp both ways and asserts: both end `scenario ok=1`; the
 same phases with the same ok flags, the same number of cycles and the same supervisor transitions
-(from, to, reason) in the same order; the cumulative errors within 0.5 % (+0.01) and the final errors
+(from, to, reason) in the same order; the cumulative errors within 3 % (+0.02) and the final errors
 within 0.002 mm / deg of each other. Both run float on the cycle and double in the plant; they differ
 at all because the maths libraries differ (newlib's and glibc's sin, cos, sqrt round the last bit
 differently) and the compilers schedule and contract floating-point operations differently for each
-FPU, and the closed loop carries those last-bit differences along. It prints the instructions per
+FPU, and the closed loop carries those last-bit differences along (most where the controller decides
+on a threshold: the period in which an axis is held on target, from a filtered noisy error, can differ
+by one, and the error summed from then on by that period's share: 1.6 % of the move's 1.4 mm measured). It prints the instructions per
 cycle the image measured (SysTick under -icount shift=0, 40 instructions per tick: the App's own, the
 simulated bus's share taken out, ports/sim/board_scenario.hpp) and, given --max-mean-instructions, fails
 when the mean of the whole run or of a phase that moves with the MPC or the PI (move_mpc, move_pi) is
@@ -67,7 +69,7 @@ def main():
         failures.append(f"error lines differ: {sorted(t_err)} vs {sorted(h_err)}")
     worst = 0.0
     for name in sorted(set(t_err) & set(h_err)):
-        for key, rel, absolute in (("cumulative", 0.005, 0.01), ("final", 0.0, 0.002)):
+        for key, rel, absolute in (("cumulative", 0.03, 0.02), ("final", 0.0, 0.002)):
             tv = [float(v) for v in t_err[name][key].split(",")]
             hv = [float(v) for v in h_err[name][key].split(",")]
             for axis, (x, y) in enumerate(zip(tv, hv)):

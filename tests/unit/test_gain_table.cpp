@@ -54,8 +54,15 @@ TEST(GainTable, EveryCorruptionHasItsCode) {
   CHECK_TRUE(parse(b) == GainTableError::BadMagic);
 
   b = good;
-  poke<uint16_t>(b, 4, 2, false);
+  poke<uint16_t>(b, 4, 3, false);
   CHECK_TRUE(parse(b) == GainTableError::BadVersion);
+  // A table of version 1 (no law, no offset-free rows) is refused with a reason that says so, even with a
+  // CRC that fits: its bytes would be misread as version 2's.
+  b = good;
+  poke<uint16_t>(b, 4, 1, true);
+  CHECK_TRUE(parse(b) == GainTableError::OldVersion);
+  STRCMP_CONTAINS("format version 1", to_string(GainTableError::OldVersion));
+  STRCMP_CONTAINS("regenerate", to_string(GainTableError::OldVersion));
 
   b = good;
   poke<uint16_t>(b, 6, 5, false);  // axis count
@@ -83,11 +90,41 @@ TEST(GainTable, EveryCorruptionHasItsCode) {
   CHECK_TRUE(parse(b) == GainTableError::HorizonOutOfRange);
 
   b = good;
-  poke<float>(b, kGainHeaderBytes + 5 * kGainAxisBytes + 40 + 4 * 3, NAN, true);  // yaw Kr[3]
+  poke<float>(b, kGainHeaderBytes + 5 * kGainAxisBytes + 56 + 4 * 3, NAN, true);  // yaw Kr[3]
   CHECK_TRUE(parse(b) == GainTableError::NonFiniteGain);
   b = good;
-  poke<float>(b, kGainHeaderBytes + 32, INFINITY, true);  // x Kx[0]
+  poke<float>(b, kGainHeaderBytes + 40, INFINITY, true);  // x Kx[0]
   CHECK_TRUE(parse(b) == GainTableError::NonFiniteGain);
+  b = good;
+  poke<float>(b, kGainHeaderBytes + 52, NAN, true);  // x Ki
+  CHECK_TRUE(parse(b) == GainTableError::NonFiniteGain);
+
+  // The law: known, and a paper row carries none of the offset-free law's weight, lag or gains.
+  CHECK_TRUE(good[kGainHeaderBytes + 2] == uint8_t(MpcLaw::OffsetFree));
+  b = good;
+  poke<uint8_t>(b, kGainHeaderBytes + 2, 2, true);
+  CHECK_TRUE(parse(b) == GainTableError::BadLaw);
+  b = good;
+  poke<uint8_t>(b, kGainHeaderBytes + 2, uint8_t(MpcLaw::Paper), true);  // offset-free rows read as the paper's
+  CHECK_TRUE(parse(b) == GainTableError::BadLaw);
+  b = good;
+  poke<float>(b, kGainHeaderBytes + 28, 0.0f, true);  // x I = 0 under the offset-free law
+  CHECK_TRUE(parse(b) == GainTableError::BadLaw);
+  b = good;
+  poke<float>(b, kGainHeaderBytes + 32, -0.01f, true);  // x tau < 0
+  CHECK_TRUE(parse(b) == GainTableError::BadLaw);
+
+  // Reserved fields and the gains past 2(N+1) are 0.
+  b = good;
+  poke<uint16_t>(b, 14, 1, true);
+  CHECK_TRUE(parse(b) == GainTableError::BadReserved);
+  b = good;
+  poke<uint8_t>(b, kGainHeaderBytes + 3, 1, true);
+  CHECK_TRUE(parse(b) == GainTableError::BadReserved);
+  b = good;
+  const int n = good[kGainHeaderBytes] | good[kGainHeaderBytes + 1] << 8;
+  poke<float>(b, kGainHeaderBytes + 56 + 4 * size_t(2 * (n + 1)), 1.0f, true);  // x Kr[2(N+1)]
+  CHECK_TRUE(parse(b) == GainTableError::BadReserved);
   b = good;
   poke<float>(b, kGainHeaderBytes + 4, 0.0f, true);  // x ts
   CHECK_TRUE(parse(b) == GainTableError::NonFiniteGain);

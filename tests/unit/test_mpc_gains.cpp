@@ -149,3 +149,94 @@ TEST(MpcGains, TheCoreSuitesReferenceRowIsTheGeneratorsRow) {
   CHECK_EQUAL(size_t(2 * (w.horizon + 1)), g.kr.size());
   for (size_t i = 0; i < g.kr.size(); ++i) DOUBLES_EQUAL(test::kReferenceRowKr[i], g.kr[i], 1e-12);
 }
+
+namespace {
+
+/// One period of the offset-free law's plant written as the physics, not as the generator's formula: the
+/// set-point p held over the period, the velocity loop dv/dt = (p − v)/τ, ds/dt = v, integrated in 10⁴
+/// small steps (second order); z integrates s − s_r(k) at the start of the period.
+Eigen::Vector4d lagged_axis_period(const Eigen::Vector4d& x, double u, double ts, double tau, double s_ref) {
+  double s = x(0), v = x(1);
+  const double p = x(2);
+  const int steps = 10000;
+  const double h = ts / steps;
+  for (int i = 0; i < steps; ++i) {
+    const double v_mid = v + 0.5 * h * (p - v) / tau;
+    s += h * v_mid;
+    v += h * (p - v_mid) / tau;
+  }
+  return Eigen::Vector4d(s, v, p + u * ts / 2, x(3) + ts * (x(0) - s_ref));
+}
+
+/// The offset-free cost of the moves U from state x, on the window yr (2(N+1) values): Σ Q·(ŝ−s_r)²,
+/// (v̂−v_r)² over i < N, P at N, I·ẑ² over i = 1..N, R·u², each prediction a lagged_axis_period.
+double offset_free_cost(const MpcWeights& w, double ts, const Eigen::Vector4d& x0, const Eigen::VectorXd& u,
+                        const Eigen::VectorXd& yr) {
+  Eigen::Vector4d x = x0;
+  double j = 0;
+  for (int i = 0; i <= w.horizon; ++i) {
+    const double ws = i < w.horizon ? w.q[0] : w.p[0], wv = i < w.horizon ? w.q[1] : w.p[1];
+    j += ws * std::pow(x(0) - yr(2 * i), 2) + wv * std::pow(x(1) - yr(2 * i + 1), 2);
+    if (i > 0) j += w.i * x(3) * x(3);
+    if (i == w.horizon) break;
+    j += w.r * u(i) * u(i);
+    x = lagged_axis_period(x, u(i), ts, w.tau, yr(2 * i));
+  }
+  return j;
+}
+
+}  // namespace
+
+TEST(MpcGains, OffsetFreeRowsMinimiseTheirCostOnTheLaggedAxis) {
+  // The cost is quadratic in U: its Hessian and gradient by central differences of offset_free_cost (a
+  // simulation of the physics, independent of the generator's prediction matrices) give the optimum, whose
+  // first move must be Kx·[s v] + Kc·p + Ki·z + Kr·Yr.
+  MpcWeights w;
+  w.law = MpcLaw::OffsetFree;
+  w.horizon = 5;
+  w.p[0] = 300;
+  w.p[1] = 2;
+  w.q[0] = 50;
+  w.q[1] = 0.5;
+  w.r = 1e-4;
+  w.i = 1e5;
+  w.tau = 0.015;
+  const double ts = 0.004;
+  const MpcGains g = compute_mpc_gains(ts, w);
+  Rng rng(7);
+  for (int trial = 0; trial < 3; ++trial) {
+    const Eigen::Vector4d x0(rng.uniform(-0.01, 0.01), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1),
+                             rng.uniform(-1e-4, 1e-4));
+    Eigen::VectorXd yr(2 * (w.horizon + 1));
+    for (int k = 0; k < yr.size(); ++k) yr(k) = rng.uniform(-0.01, 0.01);
+    const int n = w.horizon;
+    const double d = 1e-3;
+    Eigen::MatrixXd h(n, n);
+    Eigen::VectorXd grad(n);
+    const Eigen::VectorXd zero = Eigen::VectorXd::Zero(n);
+    for (int a = 0; a < n; ++a) {
+      const Eigen::VectorXd ea = Eigen::VectorXd::Unit(n, a) * d;
+      grad(a) = (offset_free_cost(w, ts, x0, ea, yr) - offset_free_cost(w, ts, x0, -ea, yr)) / (2 * d);
+      for (int b = 0; b < n; ++b) {
+        const Eigen::VectorXd eb = Eigen::VectorXd::Unit(n, b) * d;
+        h(a, b) = (offset_free_cost(w, ts, x0, ea + eb, yr) - offset_free_cost(w, ts, x0, ea - eb, yr) -
+                   offset_free_cost(w, ts, x0, eb - ea, yr) + offset_free_cost(w, ts, x0, -ea - eb, yr)) /
+                  (4 * d * d);
+      }
+    }
+    const Eigen::VectorXd best = h.ldlt().solve(-grad);
+    double u = g.kx[0] * x0(0) + g.kx[1] * x0(1) + g.kc * x0(2) + g.ki * x0(3);
+    for (int k = 0; k < yr.size(); ++k) u += g.kr[size_t(k)] * yr(k);
+    DOUBLES_EQUAL(best(0), u, 1e-5 * (1 + std::fabs(best(0))));
+    CHECK_TRUE(std::fabs(u) > 1e-3);  // a move that could be wrong
+  }
+  // The paper's law refuses the offset-free law's parameters, the offset-free law needs them.
+  MpcWeights paper = w;
+  paper.law = MpcLaw::Paper;
+  CHECK_THROWS(std::invalid_argument, compute_mpc_gains(ts, paper));
+  w.i = 0;
+  CHECK_THROWS(std::invalid_argument, compute_mpc_gains(ts, w));
+  w.i = 1;
+  w.horizon = 1;
+  CHECK_THROWS(std::invalid_argument, compute_mpc_gains(ts, w));
+}

@@ -122,9 +122,19 @@ TEST(Scenario, BrokenTuningFilesAreRefused) {
   STRCMP_CONTAINS("[tuning.bounds] R: must be [low, high] with 0 < low <= high",
                   error_of(replaced(ok, "R  = [1e-4, 1e2]", "R  = [0, 1e2]")).c_str());
   STRCMP_CONTAINS("[tuning.bounds] N: must be integers",
-                  error_of(replaced(ok, "N  = [1, 20]", "N  = [1, 40]")).c_str());
+                  error_of(replaced(ok, "N  = [2, 6]", "N  = [2, 40]")).c_str());
+  STRCMP_CONTAINS("[tuning.bounds] N: must start at 2 or more for the offset-free law",
+                  error_of(replaced(ok, "N  = [2, 6]", "N  = [1, 6]")).c_str());
+  STRCMP_CONTAINS("[tuning.bounds] I: missing",
+                  error_of(replaced(ok, "I  = [1e3, 1e13]", "")).c_str());
+  STRCMP_CONTAINS("[tuning.bounds] I: must be [low, high] with 0 < low <= high",
+                  error_of(replaced(ok, "I  = [1e3, 1e13]", "I  = [1e3, 1e2]")).c_str());
+  STRCMP_CONTAINS("[tuning.bounds] I: only the offset-free law",
+                  error_of(replaced(ok, "law = \"offset_free\"", "law = \"paper\"")).c_str());
+  STRCMP_CONTAINS("[tuning] law: must be one of paper, offset_free",
+                  error_of(replaced(ok, "law = \"offset_free\"", "law = \"pid\"")).c_str());
   STRCMP_CONTAINS("[tuning] evaluations: must be an integer",
-                  error_of(replaced(ok, "evaluations = 2000", "evaluations = 2.5")).c_str());
+                  error_of(replaced(ok, "evaluations = 6000", "evaluations = 2.5")).c_str());
   STRCMP_CONTAINS("[tuning] population: must be 0 or at least 4",
                   error_of(replaced(ok, "population = 0", "population = 2")).c_str());
   const std::string named =

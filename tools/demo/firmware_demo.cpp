@@ -42,11 +42,18 @@ Vector6<double> demo_target(const Vector6<double>& home) {
   return home + offset;
 }
 
+/// How long the platform is watched at rest after MoveDone (hunting would show there).
+constexpr double kRestWatch = 0.5;
+
 struct MoveFigures {
   double cumulative[6] = {};  ///< Σ |plant pose − reference| over the move's periods (mm, deg)
   double peak[6] = {};
-  double final_error[6] = {};
+  double final_error[6] = {};  ///< plant pose − target at MoveDone
+  double rest_error[6] = {};   ///< the largest |plant pose − target| from 0.2 s after the planned end to kRestWatch after MoveDone
   double duration_s = 0;
+  double after_end_s = 0;      ///< MoveDone − the planned end
+  double rest_command = 0;     ///< the largest |leg set-point| over kRestWatch after MoveDone, m/s
+  bool in_position = false;    ///< MoveDone came in position (every axis held), not by the settling timeout
   bool done = false;
 };
 
@@ -54,20 +61,32 @@ struct MoveFigures {
 MoveFigures run_move(FirmwareRig& rig, const Vector6<double>& target, uint8_t id) {
   MoveFigures m;
   const double start = rig.seconds();
+  double planned = 0;
   rig.on_cycle = [&] {
     if (rig.app().supervisor().state() != SupervisorState::Running) return;
+    planned = double(rig.app().trajectory().duration());
+    const bool settled = rig.seconds() - start >= planned + 0.2;
     for (int i = 0; i < 6; ++i) {
       const double e =
           std::fabs(rig.platform().plant().pose()(i) - double(rig.app().last_cycle().reference(i))) * scale(i);
       m.cumulative[i] += e;
       m.peak[i] = std::fmax(m.peak[i], e);
+      if (settled) m.rest_error[i] = std::fmax(m.rest_error[i], e);
     }
   };
   if (rig.move(target, id).execute.reason != AckReason::None) return m;
   m.done = rig.reach(SupervisorState::Idle, 5.0);
-  rig.on_cycle = nullptr;
   m.duration_s = rig.seconds() - start;
+  m.after_end_s = m.duration_s - planned;
+  m.in_position = rig.app().in_position();
   for (int i = 0; i < 6; ++i) m.final_error[i] = (rig.platform().plant().pose()(i) - target(i)) * scale(i);
+  rig.on_cycle = [&] {
+    m.rest_command = std::fmax(m.rest_command, double(rig.app().last_cycle().leg_velocity.cwiseAbs().maxCoeff()));
+    for (int i = 0; i < 6; ++i)
+      m.rest_error[i] = std::fmax(m.rest_error[i], std::fabs(rig.platform().plant().pose()(i) - target(i)) * scale(i));
+  };
+  rig.run_for(kRestWatch);
+  rig.on_cycle = nullptr;
   rig.move(rig.home(), uint8_t(id + 1));
   rig.reach(SupervisorState::Idle, 5.0);
   return m;
@@ -134,9 +153,31 @@ int run_firmware_demo(const std::string& out) {
     result["pi"][axis_name(i)] = pi.cumulative[i];
     result["mpc"][axis_name(i)] = mpc.cumulative[i];
   }
-  std::printf("(cumulative: the sum over the 4 ms periods of the move of |plant pose - reference|)\n");
+  std::printf("(cumulative: the sum over the 4 ms periods of the move of |plant pose - reference|; final: plant pose -\n"
+              " target at MoveDone)\n");
   std::printf("move to Idle (MoveDone): MPC %.2f s, PI %.2f s; MPC beats PI on every axis: %s\n", mpc.duration_s,
               pi.duration_s, beats ? "yes" : "NO");
+  // The goal of a positioning hexapod (DESIGN §8): from 0.2 s after the planned end within 5 um and
+  // 0.001 deg of the target, in position (held) and still: the leg set-points stay 0.
+  bool on_target = true;
+  for (const MoveFigures* f : {&mpc, &pi}) {
+    double worst_mm = 0, worst_deg = 0;
+    for (int i = 0; i < 6; ++i) (i < 3 ? worst_mm : worst_deg) = std::fmax(i < 3 ? worst_mm : worst_deg, f->rest_error[i]);
+    const bool ok = f->in_position && worst_mm <= 0.005 && worst_deg <= 0.001 && f->rest_command == 0;
+    std::printf("%s: from 0.2 s after the planned end at most %.1f um and %.5f deg from the target; MoveDone %.3f s "
+                "after the planned end, %s; leg set-points in the %.1f s after it %s: %s\n",
+                f == &mpc ? "MPC (offset-free)" : "PI", worst_mm * 1e3, worst_deg, f->after_end_s,
+                f->in_position ? "in position" : "NOT in position (settling timeout)", kRestWatch,
+                f->rest_command == 0 ? "all 0" : "not 0 (moving)",
+                ok ? "on target (5 um, 0.001 deg)" : "not on target");
+    if (f == &mpc) on_target = ok;
+    result[f == &mpc ? "mpc_at_rest" : "pi_at_rest"] = {{"after_end_s", f->after_end_s},
+                                                         {"in_position", f->in_position},
+                                                         {"max_error_mm", worst_mm},
+                                                         {"max_error_deg", worst_deg},
+                                                         {"max_leg_command", f->rest_command},
+                                                         {"on_target", ok}};
+  }
   const CycleStatistics& st = rig.app().stats();
   std::printf("cycles %u, overruns %u, FK cold starts %u, commands %u (rejected %u), measured bus load %.1f %%\n",
               st.cycles, st.overruns, st.fk_cold_starts, st.commands, st.rejected, 100.0 * st.bus_load);
@@ -208,7 +249,7 @@ int run_firmware_demo(const std::string& out) {
   result["faults"] = table;
   std::ofstream(out + "/firmware.json") << result.dump(2) << "\n";
   std::printf("\nwrote %s/{firmware.json,firmware_mpc.csv,firmware_pi.csv}\n", out.c_str());
-  return beats && all_safe ? 0 : 1;
+  return beats && all_safe && on_target ? 0 : 1;
 }
 
 }  // namespace sixdof

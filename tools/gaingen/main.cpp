@@ -1,5 +1,6 @@
 // sixdof-gaingen: MPC gain rows and tables on the host.
-//   gains --ts T --horizon N --P p1,p2 --Q q1,q2 --R r   → {"Kx":[2],"Kr":[2(N+1)]} on stdout
+//   gains --ts T --horizon N --P p1,p2 --Q q1,q2 --R r   → {"Kx":[2],"Kr":[2(N+1)]} on stdout (the paper's law)
+//         [--law offset_free --I i --tau t]               → {"Kx":[2],"Kc":k,"Ki":k,"Kr":[2(N+1)]}
 //   tune --config FILE --out DIR                          → DIR/gain_table.{bin,hpp}, report.json, tune.jsonl
 // Exit 0 done, 2 bad input.
 #include <unistd.h>
@@ -27,6 +28,12 @@ int main(int argc, char** argv) {
   gains->add_option("--P", p, "terminal weights p1,p2")->required()->delimiter(',')->expected(2);
   gains->add_option("--Q", q, "stage weights q1,q2")->required()->delimiter(',')->expected(2);
   gains->add_option("--R", r, "input weight")->required()->check(CLI::PositiveNumber);
+  std::string law = "paper";
+  double weight_i = 0, tau = 0;
+  gains->add_option("--law", law, "paper (eq. 12) | offset_free (lagged model + integral of the error)")
+      ->check(CLI::IsMember({"paper", "offset_free"}));
+  gains->add_option("--I", weight_i, "offset_free: weight on the integral of the error")->check(CLI::PositiveNumber);
+  gains->add_option("--tau", tau, "offset_free: the drives' velocity-loop lag, s")->check(CLI::NonNegativeNumber);
 
   std::string config_path, out_dir;
   long evaluations = 0;
@@ -50,8 +57,21 @@ int main(int argc, char** argv) {
       w.q[1] = q[1];
       w.r = r;
       w.horizon = horizon;
+      if (law == "offset_free") {
+        if (weight_i <= 0) throw std::invalid_argument("--law offset_free needs --I");
+        w.law = MpcLaw::OffsetFree;
+        w.i = weight_i;
+        w.tau = tau;
+      } else if (weight_i != 0 || tau != 0) {
+        throw std::invalid_argument("--I and --tau are the offset-free law's (--law offset_free)");
+      }
       const MpcGains g = compute_mpc_gains(ts, w);
-      std::cout << nlohmann::json{{"Kx", {g.kx[0], g.kx[1]}}, {"Kr", g.kr}}.dump() << "\n";
+      nlohmann::json out = {{"Kx", {g.kx[0], g.kx[1]}}, {"Kr", g.kr}};
+      if (w.law == MpcLaw::OffsetFree) {
+        out["Kc"] = g.kc;
+        out["Ki"] = g.ki;
+      }
+      std::cout << out.dump() << "\n";
       return 0;
     }
     TuneConfig config = load_tune_config(config_path);

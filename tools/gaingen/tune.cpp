@@ -28,6 +28,11 @@ bool is_namespace_name(const std::string& s) {
 
 }  // namespace
 
+MpcWeights with_model(const TuneConfig& c, MpcWeights w) {
+  if (w.law == MpcLaw::OffsetFree) w.tau = c.scenario.plant.leg.tau_s;
+  return w;
+}
+
 MpcWeights decode_parameters(const std::vector<double>& x) {
   MpcWeights w;
   w.p[0] = std::pow(10.0, x[0]);
@@ -36,6 +41,10 @@ MpcWeights decode_parameters(const std::vector<double>& x) {
   w.q[1] = std::pow(10.0, x[3]);
   w.r = std::pow(10.0, x[4]);
   w.horizon = int(std::lround(x[5]));
+  if (x.size() > 6) {
+    w.law = MpcLaw::OffsetFree;
+    w.i = std::pow(10.0, x[6]);
+  }
   return w;
 }
 
@@ -43,6 +52,7 @@ MpcWeights initial_weights(const TuneConfig& c) {
   std::vector<double> x(6);
   for (int i = 0; i < 5; ++i) x[size_t(i)] = 0.5 * (std::log10(c.lower[size_t(i)]) + std::log10(c.upper[size_t(i)]));
   x[5] = std::round(0.5 * (c.horizon_min + c.horizon_max));
+  if (c.law == MpcLaw::OffsetFree) x.push_back(0.5 * (std::log10(c.i_lower) + std::log10(c.i_upper)));
   return decode_parameters(x);
 }
 
@@ -56,6 +66,11 @@ ade::Bounds tuning_bounds(const TuneConfig& c) {
   bounds.lower.push_back(c.horizon_min);
   bounds.upper.push_back(c.horizon_max);
   bounds.integer.push_back(true);
+  if (c.law == MpcLaw::OffsetFree) {
+    bounds.lower.push_back(std::log10(c.i_lower));
+    bounds.upper.push_back(std::log10(c.i_upper));
+    bounds.integer.push_back(false);
+  }
   return bounds;
 }
 
@@ -65,13 +80,15 @@ TuneConfig load_tune_config(const std::string& path) {
   r.only_keys(root, "top level", {"tuning"});
   const toml::table& t = r.table("tuning");
   r.only_keys(t, "[tuning]",
-              {"scenario", "strategy", "groups", "evaluations", "population", "seed", "threads", "header_namespace",
+              {"scenario", "law", "strategy", "groups", "evaluations", "population", "seed", "threads", "header_namespace",
                "bounds", "loss"});
   TuneConfig c;
   c.source = path;
   const std::string scenario = r.text(t, "tuning", "scenario");
   c.scenario = load_scenario(relative_to(path, scenario));
   c.scenario.controller = ControllerKind::Mpc;
+  if (t.get("law") != nullptr)
+    c.law = r.text(t, "tuning", "law", {"paper", "offset_free"}) == "paper" ? MpcLaw::Paper : MpcLaw::OffsetFree;
   ade::parse_strategy(r.text(t, "tuning", "strategy", {"paper", "lshade"}), &c.ade.strategy);
   c.groups = r.text(t, "tuning", "groups", {"translation_rotation", "per_axis"}) == "per_axis"
                  ? GainGroups::PerAxis
@@ -99,7 +116,7 @@ TuneConfig load_tune_config(const std::string& path) {
   const toml::node* bn = t.get("bounds");
   if (bn == nullptr || !bn->is_table()) r.fail("[tuning.bounds]", "missing table");
   const toml::table& bounds = *bn->as_table();
-  r.only_keys(bounds, "[tuning.bounds]", {"P1", "P2", "Q1", "Q2", "R", "N"});
+  r.only_keys(bounds, "[tuning.bounds]", {"P1", "P2", "Q1", "Q2", "R", "N", "I"});
   for (size_t i = 0; i < 5; ++i) {
     const auto range = r.numbers<2>(bounds.get(kWeightNames[i]), std::string("[tuning.bounds] ") + kWeightNames[i]);
     if (!(range[0] > 0) || !(range[1] >= range[0]))
@@ -112,13 +129,24 @@ TuneConfig load_tune_config(const std::string& path) {
     r.fail("[tuning.bounds] N", "must be integers [low, high] within 1.." + std::to_string(kMpcMaxHorizon));
   c.horizon_min = int(n[0]);
   c.horizon_max = int(n[1]);
-
+  if (c.law == MpcLaw::OffsetFree) {
+    if (bounds.get("I") == nullptr) r.fail("[tuning.bounds] I", "missing: the offset-free law tunes its integral weight");
+    const auto range = r.numbers<2>(bounds.get("I"), "[tuning.bounds] I");
+    if (!(range[0] > 0) || !(range[1] >= range[0]))
+      r.fail("[tuning.bounds] I", "must be [low, high] with 0 < low <= high");
+    c.i_lower = range[0];
+    c.i_upper = range[1];
+    if (c.horizon_min < 2) r.fail("[tuning.bounds] N", "must start at 2 or more for the offset-free law");
+  } else if (bounds.get("I") != nullptr) {
+    r.fail("[tuning.bounds] I", "only the offset-free law has an integral weight (law = \"offset_free\")");
+  }
   if (const toml::node* ln = t.get("loss")) {
     if (!ln->is_table()) r.fail("[tuning.loss]", "must be a table");
     const toml::table& loss = *ln->as_table();
-    r.only_keys(loss, "[tuning.loss]", {"position", "velocity", "input", "horizon"});
+    r.only_keys(loss, "[tuning.loss]", {"position", "velocity", "input", "horizon", "at_rest", "settle_s"});
     for (auto [key, field] : {std::pair{"position", &c.loss.position}, std::pair{"velocity", &c.loss.velocity},
-                              std::pair{"input", &c.loss.input}, std::pair{"horizon", &c.loss.horizon}}) {
+                              std::pair{"input", &c.loss.input}, std::pair{"horizon", &c.loss.horizon},
+                              std::pair{"at_rest", &c.loss.at_rest}, std::pair{"settle_s", &c.loss.settle_s}}) {
       if (loss.get(key) == nullptr) continue;
       *field = r.number(loss, "tuning.loss", key);
       if (*field < 0) r.fail(TomlReader::key_name("tuning.loss", key), "must not be negative");
@@ -130,7 +158,7 @@ TuneConfig load_tune_config(const std::string& path) {
 double group_loss(const TuneConfig& c, const std::array<MpcWeights, 6>& base, const std::vector<int>& axes,
                   const MpcWeights& w) {
   std::array<MpcWeights, 6> all = base;
-  for (int a : axes) all[size_t(a)] = w;
+  for (int a : axes) all[size_t(a)] = with_model(c, w);
   GainTable table;
   try {
     table = make_gain_table(c.scenario.ts, all, {});
@@ -155,7 +183,7 @@ TuneResult tune(const TuneConfig& c, const std::function<void(const std::string&
   }
   const ade::Bounds bounds = tuning_bounds(c);
   std::array<MpcWeights, 6> weights;
-  weights.fill(initial_weights(c));
+  weights.fill(with_model(c, initial_weights(c)));
   TuneResult out;
   // Groups are tuned in turn; each sees the groups before it at their optimum.
   for (const auto& [name, axes] : groups) {
@@ -170,7 +198,7 @@ TuneResult tune(const TuneConfig& c, const std::function<void(const std::string&
         [&](const ade::Generation& gen) {
           if (progress) progress(name, gen);
         });
-    g.weights = decode_parameters(g.ade.best);
+    g.weights = with_model(c, decode_parameters(g.ade.best));
     g.loss = g.ade.best_loss;
     for (int a : axes) weights[size_t(a)] = g.weights;
     out.groups.push_back(g);
@@ -201,6 +229,8 @@ nlohmann::json tune_report(const TuneConfig& c, const TuneResult& r) {
                       {"P", {g.weights.p[0], g.weights.p[1]}},
                       {"Q", {g.weights.q[0], g.weights.q[1]}},
                       {"R", g.weights.r},
+                      {"I", g.weights.i},
+                      {"tau", g.weights.tau},
                       {"N", g.weights.horizon},
                       {"loss", total},          // eq. 14 with the final table (all groups tuned)
                       {"tuning_loss", g.loss},  // while this group was tuned (later groups at their start)
@@ -210,6 +240,7 @@ nlohmann::json tune_report(const TuneConfig& c, const TuneResult& r) {
   }
   return {{"config", c.source},
           {"scenario", c.scenario.source},
+          {"law", to_string(c.law)},
           {"strategy", ade::to_string(c.ade.strategy)},
           {"seed", c.ade.seed},
           {"evaluations_per_group", c.ade.max_evaluations},

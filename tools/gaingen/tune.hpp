@@ -24,6 +24,8 @@ struct TuneConfig {
   GainGroups groups = GainGroups::TranslationRotation;
   std::array<double, 5> lower{}, upper{};  ///< P1 P2 Q1 Q2 R, searched on a log10 scale
   int horizon_min = 1, horizon_max = 20;
+  MpcLaw law = MpcLaw::Paper;
+  double i_lower = 0, i_upper = 0;  ///< offset-free law: the integral weight I, log10 scale
   LossWeights loss;
   std::string header_namespace = "sixdof::generated";  ///< of the array in the generated gain_table.hpp
 };
@@ -51,8 +53,12 @@ TuneResult tune(const TuneConfig& config,
 /// Best parameters, loss breakdown and convergence, for report.json.
 nlohmann::json tune_report(const TuneConfig& config, const TuneResult& result);
 
-/// ADE coordinates [log10 P1, log10 P2, log10 Q1, log10 Q2, log10 R, N] → weights.
+/// ADE coordinates [log10 P1, log10 P2, log10 Q1, log10 Q2, log10 R, N] (+ log10 I for the offset-free
+/// law) → weights.
 MpcWeights decode_parameters(const std::vector<double>& x);
+/// The weights with what the law's model takes from the tuning scenario (the offset-free law: the
+/// plant's velocity-loop lag τ).
+MpcWeights with_model(const TuneConfig& config, MpcWeights w);
 /// The search box in those coordinates.
 ade::Bounds tuning_bounds(const TuneConfig& config);
 /// Weights of a group not tuned yet: the geometric middle of the bounds.

@@ -39,7 +39,7 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
   const auto limits = planning_limits(sc.planning);
 
   // Move timeline: each move starts when the previous one has ended and held.
-  std::vector<double> starts;
+  std::vector<double> starts, ends;
   std::vector<Trajectory<float>> plans;
   Vector6<float> from = g.home.cast<float>();
   double t_next = 0;
@@ -52,11 +52,15 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
       return res;
     }
     starts.push_back(t_next);
+    ends.push_back(t_next + double(tr.duration()));
     plans.push_back(tr);
     t_next += double(tr.duration()) + m.hold;
     from = m.target.cast<float>();
   }
   const double t_end = t_next + sc.settle;
+  res.move_ends.resize(plans.size());
+  for (size_t m = 0; m < plans.size(); ++m) res.move_ends[m].planned_end = ends[m];
+  double zero_since = -1;  // time from which every leg command has been 0
   const int steps = int(std::ceil(t_end / sc.ts));
   size_t next_move = 0;
   long fk_total = 0;
@@ -81,6 +85,8 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
     const Vector6<double> actual_rate = lu.solve(plant.velocities());
     const Vector6<double> reference = r.reference.cast<double>();
     const Vector6<double> reference_rate = r.reference_rate.cast<double>();
+    const bool at_rest = next_move > 0 && t >= ends[next_move - 1];
+    const double w_position = at_rest && t >= ends[next_move - 1] + w.settle_s - 1e-9 ? w.at_rest : w.position;
     for (int i = 0; i < kAxes; ++i) {
       const double s = report_scale(i);
       const double e = (actual(i) - reference(i)) * s;
@@ -91,14 +97,31 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
       m.peak_error = std::max(m.peak_error, std::fabs(e));
       m.control_energy += u * u * sc.ts;
       sq[i] += e * e;
-      res.loss[i] += w.position * e * e + w.velocity * ev * ev + w.input * (u * s) * (u * s);
+      res.loss[i] += w_position * e * e + w.velocity * ev * ev + w.input * (u * s) * (u * s);
+    }
+    // The move that ended last: its target is the reference at rest.
+    if (at_rest) {
+      MoveEnd& me = res.move_ends[next_move - 1];
+      const bool zero = r.leg_velocity.cwiseAbs().maxCoeff() == 0.0f;
+      if (zero && zero_since < 0) zero_since = t;
+      if (!zero && zero_since >= 0) {
+        zero_since = -1;
+        if (me.settle_s >= 0) ++me.command_restarts;
+      }
+      me.settle_s = zero_since >= 0 ? std::max(0.0, zero_since - me.planned_end) : -1;
+      for (int i = 0; i < kAxes; ++i) {
+        me.error[i] = std::fabs(actual(i) - reference(i)) * report_scale(i);
+        if (t >= me.planned_end + 0.2 - 1e-9) me.max_error_after_200ms[i] = std::max(me.max_error_after_200ms[i], me.error[i]);
+      }
+    } else {
+      zero_since = -1;
     }
     fk_total += r.fk_iterations;
     res.fk_iterations_max = std::max(res.fk_iterations_max, r.fk_iterations);
     if (record) {
-      res.samples.push_back(SimSample{t, reference, reference_rate, actual, actual_rate, r.acceleration.cast<double>(),
-                                      r.axis_velocity.cast<double>(), r.leg_velocity.cast<double>(), r.fk_iterations,
-                                      r.saturated});
+      res.samples.push_back(SimSample{t, reference, reference_rate, actual, actual_rate, r.pose.cast<double>(),
+                                      r.acceleration.cast<double>(), r.axis_velocity.cast<double>(),
+                                      r.leg_velocity.cast<double>(), r.fk_iterations, r.saturated, r.held});
     }
     plant.command(r.leg_velocity.cast<double>());
     plant.advance(sc.ts);
@@ -114,18 +137,18 @@ void write_samples_csv(const SimResult& r, const std::string& path) {
   if (!f) throw ConfigError(path + ": cannot write");
   const char* axes[kAxes] = {"x", "y", "z", "roll", "pitch", "yaw"};
   f << "t";
-  for (const char* prefix : {"ref_", "act_", "u_", "vr_"}) {
+  for (const char* prefix : {"ref_", "act_", "est_", "u_", "vr_"}) {
     for (const char* a : axes) f << "," << prefix << a;
   }
   for (int i = 1; i <= 6; ++i) f << ",leg" << i << "_cmd";
-  f << ",fk_iterations,saturated\n";
+  f << ",fk_iterations,saturated,held\n";
   f.precision(9);
   for (const SimSample& s : r.samples) {
     f << s.t;
-    for (const Vector6<double>* v : {&s.reference, &s.actual, &s.acceleration, &s.axis_velocity, &s.leg_command}) {
+    for (const Vector6<double>* v : {&s.reference, &s.actual, &s.estimate, &s.acceleration, &s.axis_velocity, &s.leg_command}) {
       for (int i = 0; i < 6; ++i) f << "," << (*v)(i);
     }
-    f << "," << s.fk_iterations << "," << int(s.saturated) << "\n";
+    f << "," << s.fk_iterations << "," << int(s.saturated) << "," << int(s.held) << "\n";
   }
 }
 

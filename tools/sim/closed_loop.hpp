@@ -14,11 +14,13 @@ struct SimSample {
   double t;
   Vector6<double> reference, reference_rate;  ///< planned pose and rates
   Vector6<double> actual, actual_rate;        ///< the plant's true pose and rates
+  Vector6<double> estimate;                   ///< the controller's pose (FK of the measured legs)
   Vector6<double> acceleration;               ///< U per axis after limits
   Vector6<double> axis_velocity;              ///< Vr per axis
   Vector6<double> leg_command;                ///< m/s
   int fk_iterations;
   uint8_t saturated;
+  uint8_t held;  ///< axes held on target (HoldWindow)
 };
 
 /// Per axis; errors in mm (x, y, z) or degrees (roll, pitch, yaw), as the paper reports them.
@@ -38,6 +40,22 @@ struct LossWeights {
   double velocity = 0.01;
   double input = 1e-6;
   double horizon = 1.0;
+  /// Weight of the position term from `settle_s` after a move's planned end until the next move starts
+  /// (its hold, the settling time): that the platform stops on target can count for as much as how it
+  /// followed the move, though its errors are small.
+  double at_rest = 1.0;
+  double settle_s = 0.2;
+};
+
+/// How a move ended: from its planned end until the next move starts (or the run ends).
+struct MoveEnd {
+  double planned_end = 0;  ///< s
+  /// s after the planned end from which every leg command is 0 and stays 0 up to the window's end
+  /// (the platform is held on target, HoldWindow); < 0: never (still moving, or hunting).
+  double settle_s = -1;
+  int command_restarts = 0;  ///< times the leg commands left 0 again after having been 0 (hunting)
+  double error[kAxes] = {};  ///< |pose − target| at the window's end, mm or deg
+  double max_error_after_200ms[kAxes] = {};  ///< the largest |pose − target| from 0.2 s after the end on
 };
 
 struct SimResult {
@@ -48,12 +66,13 @@ struct SimResult {
   double loss[kAxes] = {};  ///< Σ_k terms of eq. 14 per axis (without the N² term)
   int fk_iterations_max = 0;
   double fk_iterations_mean = 0;
+  std::vector<MoveEnd> move_ends;  ///< one per move
 };
 
 SimResult run_closed_loop(const Scenario& scenario, const ControllerSettings<float>& settings, bool record,
                           const LossWeights& weights = LossWeights());
 
-/// A CSV time series: t, reference, actual, U, Vr, leg commands (SI).
+/// A CSV time series: t, reference, actual, estimate, U, Vr, leg commands (SI).
 void write_samples_csv(const SimResult& r, const std::string& path);
 
 }  // namespace sixdof

@@ -20,6 +20,19 @@ inline nlohmann::json summary_json(const Scenario& s, const SimResult& r) {
                           {"rms_error", m.rms_error},           {"peak_error", m.peak_error},
                           {"control_energy", m.control_energy}, {"loss", r.loss[i]}};
   }
+  nlohmann::json ends = nlohmann::json::array();
+  for (const MoveEnd& m : r.move_ends) {
+    nlohmann::json e, e200;
+    for (int i = 0; i < kAxes; ++i) {
+      e[axis_name(i)] = m.error[i];
+      e200[axis_name(i)] = m.max_error_after_200ms[i];
+    }
+    ends.push_back({{"planned_end_s", m.planned_end},
+                    {"settle_s", m.settle_s},
+                    {"command_restarts", m.command_restarts},
+                    {"final_error", e},
+                    {"max_error_after_200ms", e200}});
+  }
   return {{"scenario", s.source},
           {"controller", to_string(s.controller)},
           {"velocity_law", s.law == VelocityLaw::Paper ? "paper" : "exact"},
@@ -27,6 +40,7 @@ inline nlohmann::json summary_json(const Scenario& s, const SimResult& r) {
           {"ok", r.ok},
           {"failure", r.failure},
           {"axes", axes},
+          {"moves", ends},
           {"fk", {{"mean_iterations", r.fk_iterations_mean}, {"max_iterations", r.fk_iterations_max}}}};
 }
 
