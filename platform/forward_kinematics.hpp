@@ -1,7 +1,13 @@
 // Forward kinematics: the pose whose leg lengths equal the measured ones, by
-// Newton–Raphson with the exact Jacobian. Bounded: at most max_iterations
-// linear solves, each O(6³), no allocation. The guess is either the last pose
-// (warm start, one control period away) or the MPR seed (cold start).
+// Newton–Raphson with the exact Jacobian, damped where a full step fails: a step
+// that does not reduce the residual (or leaves the plausible region) is halved, up
+// to max_backtracks times, before it is taken (backtracking line search on the
+// max-norm residual). Bounded: at most max_iterations linear solves, each O(6³),
+// and at most (max_backtracks + 1)·max_iterations leg-length evaluations; no
+// allocation. The guess is either the pose predicted from the last one (warm
+// start, one control period away) or the MPR seed (cold start). A full step that
+// reduces the residual, the usual case near the answer, costs what plain
+// Newton–Raphson costs.
 #pragma once
 
 #include <cstdint>
@@ -15,7 +21,8 @@ enum class FkReason : uint8_t {
   MaxIterations,  ///< still above tolerance after max_iterations steps
   Singular,       ///< the Jacobian at an iterate had a vanishing pivot
   InvalidInput,   ///< a measured length not finite or not positive
-  Diverged,       ///< an iterate became non-finite, left the plausible region, or overflowed (fixed point)
+  Diverged,       ///< an iterate became non-finite, left the plausible region (every halving of the step
+                  ///< too), or overflowed (fixed point)
 };
 
 inline const char* to_string(FkReason r) {
@@ -47,6 +54,9 @@ struct FkOptions {
   /// up to 1 µm, a few µm of pose), an offset that a controller holding µm at rest would act on. With a
   /// `refine` step that serves the guess (forward_kinematics), that step is its factors' solve only.
   int min_iterations = 0;
+  /// Halvings of a Newton step that did not reduce the residual before giving up (Diverged); 0 is plain
+  /// Newton–Raphson, every full step taken as it comes.
+  int max_backtracks = 8;
 };
 
 template <class S>
@@ -54,6 +64,7 @@ struct FkResult {
   Vector6<S> pose = Vector6<S>::Zero();
   bool converged = false;
   int iterations = 0;  ///< Newton steps taken (0 when the guess already fits)
+  int backtracks = 0;  ///< halvings of those steps (damping)
   S residual = S(0);   ///< max |l(pose) − l_measured| at `pose`, m
   FkReason reason = FkReason::InvalidInput;
 };
@@ -95,8 +106,8 @@ FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6
   NewtonStep<S> local;
   NewtonStep<S>& step = last_step != nullptr ? *last_step : local;
   step.valid = false;
+  LegVectors<S> legs(g, r.pose);
   for (;;) {
-    const LegVectors<S> legs(g, r.pose);
     const Vector6<S> error = legs.lengths - measured;
     r.residual = error.cwiseAbs().maxCoeff();
     if (!is_finite(r.residual) || overflowed<S>()) {
@@ -128,13 +139,38 @@ FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6
     }
     step.valid = true;
     step.at = r.pose;
-    r.pose -= step.lu.solve(error);
+    const Vector6<S> correction = step.lu.solve(error);
     ++r.iterations;
-    const bool wild = euler_of(r.pose).cwiseAbs().maxCoeff() > options.max_angle ||
-                      (position_of(r.pose) - position_of(guess)).cwiseAbs().maxCoeff() > options.max_offset;
-    if (wild) {
-      r.reason = FkReason::Diverged;
-      return r;
+    // The step, halved while it lands outside the plausible region or (damped) does not reduce the residual.
+    S share = S(1);
+    for (int halvings = 0;; ++halvings) {
+      const Vector6<S> trial = r.pose - share * correction;
+      const bool wild = euler_of(trial).cwiseAbs().maxCoeff() > options.max_angle ||
+                        (position_of(trial) - position_of(guess)).cwiseAbs().maxCoeff() > options.max_offset;
+      if (!wild) {
+        legs = LegVectors<S>(g, trial);
+        const S residual = (legs.lengths - measured).cwiseAbs().maxCoeff();
+        if (options.max_backtracks == 0 || (is_finite(residual) && residual < r.residual)) {
+          r.pose = trial;
+          break;
+        }
+      }
+      if (halvings == options.max_backtracks) {
+        // No halving helped (the residual at the float's floor, say): the full step, as plain Newton takes
+        // it, unless it leaves the region.
+        const Vector6<S> full = r.pose - correction;
+        if (options.max_backtracks == 0 || euler_of(full).cwiseAbs().maxCoeff() > options.max_angle ||
+            (position_of(full) - position_of(guess)).cwiseAbs().maxCoeff() > options.max_offset) {
+          r.pose = wild ? trial : full;
+          r.reason = FkReason::Diverged;
+          return r;
+        }
+        r.pose = full;
+        legs = LegVectors<S>(g, full);
+        break;
+      }
+      share = share * S(0.5);
+      ++r.backtracks;
     }
   }
 }

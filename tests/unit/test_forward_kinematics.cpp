@@ -174,3 +174,61 @@ TEST(FixedPointKinematics, ForwardKinematicsConverges) {
   CHECK_EQUAL(500, rt.converged);
   CHECK_TRUE(rt.worst_position < 1e-4);
 }
+
+TEST(ForwardKinematics, TheDampedStepConvergesFromSeedsWherePlainNewtonDiverges) {
+  // Seeds drawn from the workspace box scaled 3× about home (attitudes to 0.8–1 rad): plain Newton–Raphson
+  // leaves the plausible region from about half of them; halving the steps that do not reduce the residual
+  // finds the pose from most (sixdof-kin bench: 55 % against 87 % right poses over 2000).
+  const Geometry<double>& g = test::default_geometry();
+  const Vector6<double>& half = test::workspace_half_range();
+  Rng rng(21);
+  FkOptions<double> plain;
+  plain.max_backtracks = 0;
+  const FkOptions<double> damped;
+  int plain_right = 0, damped_right = 0, both = 0;
+  const int count = 300;
+  for (int n = 0; n < count; ++n) {
+    const Vector6<double> pose = test::workspace_pose(rng, g);
+    Vector6<double> seed;
+    for (int k = 0; k < 6; ++k) seed(k) = g.home(k) + 3 * half(k) * rng.uniform(-1, 1);
+    const Vector6<double> lengths = inverse_kinematics(g, pose).lengths;
+    const FkResult<double> p = forward_kinematics(g, lengths, seed, plain);
+    const FkResult<double> d = forward_kinematics(g, lengths, seed, damped);
+    auto right = [&](const FkResult<double>& r) { return r.converged && (r.pose - pose).cwiseAbs().maxCoeff() < 1e-6; };
+    plain_right += right(p);
+    damped_right += right(d);
+    both += right(p) && right(d);
+    // Bounded work: max_iterations solves, each with at most max_backtracks halvings.
+    CHECK_TRUE(d.iterations <= damped.max_iterations);
+    CHECK_TRUE(d.backtracks <= damped.max_iterations * damped.max_backtracks);
+    // Where no step needed damping, the damped solve is plain Newton's, step for step.
+    if (d.backtracks == 0 && p.converged) {
+      CHECK_EQUAL(p.iterations, d.iterations);
+      CHECK_TRUE(p.pose == d.pose);
+    }
+  }
+  CHECK_TRUE(plain_right < 0.7 * count);
+  CHECK_TRUE(damped_right > 0.8 * count);
+  CHECK_TRUE(both >= plain_right - count / 50);  // damping loses (almost) none that plain Newton finds
+}
+
+TEST(ForwardKinematics, OneRefiningStepLeavesNoOffsetInsideTheTolerance) {
+  // A guess whose legs already match within the 1 µm tolerance is accepted as it is by default; with
+  // min_iterations = 1 (the control cycle's) one Newton step takes it to the float's resolution.
+  const Geometry<float> g = test::default_geometry().cast<float>();
+  Rng rng(3);
+  const Vector6<double> pose = test::workspace_pose(rng);
+  const Vector6<float> lengths = convert<float>(inverse_kinematics(test::default_geometry(), pose).lengths);
+  Vector6<float> guess = convert<float>(pose);
+  guess(0) += 1.5e-6f;  // x off by 1.5 µm: the legs by less than 1 µm
+  const FkResult<float> as_is = forward_kinematics(g, lengths, guess);
+  CHECK_TRUE(as_is.converged);
+  CHECK_EQUAL(0, as_is.iterations);
+  FkOptions<float> refine;
+  refine.min_iterations = 1;
+  const FkResult<float> refined = forward_kinematics(g, lengths, guess, refine);
+  CHECK_TRUE(refined.converged);
+  CHECK_EQUAL(1, refined.iterations);
+  CHECK_TRUE(std::fabs(double(as_is.pose(0)) - pose(0)) > 1e-6);
+  CHECK_TRUE((convert<double>(refined.pose) - pose).head<3>().cwiseAbs().maxCoeff() < 3e-7);
+}

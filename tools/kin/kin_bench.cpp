@@ -94,7 +94,78 @@ double bench_jacobian(const Geometry<S>& g, const std::vector<Case>& cases, int 
                         [](const Geometry<S>& gg, const Vector6<S>& p) { return checked_jacobian(gg, p).condition; });
 }
 
+/// FK from a poor seed: for each case a seed drawn uniformly from the workspace box scaled by `spread`
+/// about home (any attitude and offset in it, reachable or not), plain Newton–Raphson against the damped
+/// default. Converged counts the solves that met the tolerance; "right pose" those that found the case's
+/// pose (to 1 µm, 1 µrad) rather than another assembly of the same leg lengths.
+void poor_seed_table(const Geometry<double>& g, const Vector6<double>& half_range, const char* name,
+                     const std::vector<Case>& cases, double spread, Rng& rng, std::ostream& out) {
+  std::vector<Vector6<double>> seeds;
+  for (size_t i = 0; i < cases.size(); ++i) {
+    Vector6<double> seed;
+    for (int k = 0; k < 6; ++k) seed(k) = g.home(k) + spread * half_range(k) * rng.uniform(-1, 1);
+    seeds.push_back(seed);
+  }
+  char line[200];
+  for (int damped = 0; damped < 2; ++damped) {
+    FkOptions<double> o;
+    o.max_backtracks = damped ? FkOptions<double>().max_backtracks : 0;
+    int converged = 0, right = 0, backtracked = 0;
+    long iterations = 0;
+    for (size_t i = 0; i < cases.size(); ++i) {
+      const FkResult<double> r = forward_kinematics(g, cases[i].lengths, seeds[i], o);
+      converged += r.converged;
+      iterations += r.iterations;
+      backtracked += r.backtracks > 0;
+      const Vector6<double> d = r.pose - cases[i].pose;
+      right += r.converged && d.head<3>().cwiseAbs().maxCoeff() < 1e-6 && d.tail<3>().cwiseAbs().maxCoeff() < 1e-6;
+    }
+    std::snprintf(line, sizeof line, "%-26s %5.1fx box  %-7s %9.1f%% %11.1f%% %10.2f %12.1f%%\n", name, spread,
+                  damped ? "damped" : "plain", 100.0 * converged / double(cases.size()),
+                  100.0 * right / double(cases.size()), double(iterations) / double(cases.size()),
+                  100.0 * backtracked / double(cases.size()));
+    out << line;
+  }
+}
+
+/// An unusual 6-6 layout: every joint of the default geometry moved by up to 15 % of its radius in x, y
+/// (and 2 cm in z), seed fixed; its cases are the workspace poses it can still reach.
+Geometry<double> irregular_geometry(const Geometry<double>& g, Rng& rng) {
+  Geometry<double> out = g;
+  for (int i = 0; i < kLegs; ++i) {
+    const double rb = g.base_joints[size_t(i)].head<2>().norm(), rp = g.platform_joints[size_t(i)].head<2>().norm();
+    out.base_joints[size_t(i)] += Vector3<double>(0.15 * rb * rng.uniform(-1, 1), 0.15 * rb * rng.uniform(-1, 1),
+                                                  0.02 * rng.uniform(-1, 1));
+    out.platform_joints[size_t(i)] += Vector3<double>(0.15 * rp * rng.uniform(-1, 1), 0.15 * rp * rng.uniform(-1, 1),
+                                                      0.02 * rng.uniform(-1, 1));
+  }
+  return out;
+}
+
 }  // namespace
+
+void run_poor_seed_bench(const PlatformConfig& config, std::ostream& out) {
+  Rng rng(77);
+  char line[200];
+  out << "FK from a poor seed (" << kPoses << " workspace poses each, seed uniform in the workspace box scaled about "
+         "home;\nright pose: the case's own pose to 1 um / 1 urad, not another assembly of the same legs)\n";
+  std::snprintf(line, sizeof line, "%-26s %-10s %-7s %10s %12s %10s %13s\n", "geometry", "seed", "FK",
+                "converged", "right pose", "mean iter", "backtracked");
+  out << line;
+  const Geometry<double> irregular = irregular_geometry(config.geometry, rng);
+  for (const Geometry<double>* g : {&config.geometry, &irregular}) {
+    std::vector<Case> cases;
+    for (int tries = 0; int(cases.size()) < kPoses && tries < 100 * kPoses; ++tries) {
+      const WorkspaceSample<double> w = sample_workspace_pose(*g, config.workspace.half_range, rng);
+      if (!w.found) continue;
+      Case c{w.pose, inverse_kinematics(*g, w.pose).lengths, w.pose, w.pose, w.pose};
+      cases.push_back(c);
+    }
+    for (double spread : {1.0, 3.0})
+      poor_seed_table(*g, config.workspace.half_range, g == &irregular ? "irregular 6-6 (seed 77)" : "default",
+                      cases, spread, rng, out);
+  }
+}
 
 void run_kin_bench(const PlatformConfig& config, int repeats, std::ostream& out) {
   const MprFit fit = fit_mpr(config, config.mpr);
@@ -152,6 +223,8 @@ void run_kin_bench(const PlatformConfig& config, int repeats, std::ostream& out)
     std::snprintf(line, sizeof line, "%-22s %-7s %11.0f\n", "Jacobian + condition", names[i], jac[i]);
     out << line;
   }
+  out << "\n";
+  run_poor_seed_bench(config, out);
 }
 
 }  // namespace sixdof
