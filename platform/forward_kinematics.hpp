@@ -107,9 +107,9 @@ FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6
   NewtonStep<S>& step = last_step != nullptr ? *last_step : local;
   step.valid = false;
   LegVectors<S> legs(g, r.pose);
+  Vector6<S> error = legs.lengths - measured;
+  r.residual = error.cwiseAbs().maxCoeff();
   for (;;) {
-    const Vector6<S> error = legs.lengths - measured;
-    r.residual = error.cwiseAbs().maxCoeff();
     if (!is_finite(r.residual) || overflowed<S>()) {
       r.reason = FkReason::Diverged;
       return r;
@@ -148,10 +148,13 @@ FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6
       const bool wild = euler_of(trial).cwiseAbs().maxCoeff() > options.max_angle ||
                         (position_of(trial) - position_of(guess)).cwiseAbs().maxCoeff() > options.max_offset;
       if (!wild) {
-        legs = LegVectors<S>(g, trial);
-        const S residual = (legs.lengths - measured).cwiseAbs().maxCoeff();
+        legs.set(g, trial);
+        const Vector6<S> trial_error = legs.lengths - measured;
+        const S residual = trial_error.cwiseAbs().maxCoeff();
         if (options.max_backtracks == 0 || (is_finite(residual) && residual < r.residual)) {
           r.pose = trial;
+          error = trial_error;
+          r.residual = residual;
           break;
         }
       }
@@ -166,7 +169,9 @@ FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6
           return r;
         }
         r.pose = full;
-        legs = LegVectors<S>(g, full);
+        legs.set(g, full);
+        error = legs.lengths - measured;
+        r.residual = error.cwiseAbs().maxCoeff();
         break;
       }
       share = share * S(0.5);

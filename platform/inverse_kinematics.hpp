@@ -20,6 +20,17 @@ struct LegVectors {
   Vector6<S> lengths;                  ///< m
 
   LegVectors(const Geometry<S>& g, const Vector6<S>& pose) : trig(pose), rotation(sixdof::rotation(trig)) {
+    legs(g, pose);
+  }
+  /// The same for another pose, in place (FK's iterations: no copy of the whole struct).
+  void set(const Geometry<S>& g, const Vector6<S>& pose) {
+    trig = EulerTrig<S>(pose);
+    rotation = sixdof::rotation(trig);
+    legs(g, pose);
+  }
+
+ private:
+  void legs(const Geometry<S>& g, const Vector6<S>& pose) {
     using std::sqrt;
     const Vector3<S> p = position_of(pose);
     for (int i = 0; i < kLegs; ++i) {
