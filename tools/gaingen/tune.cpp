@@ -117,13 +117,14 @@ TuneConfig load_tune_config(const std::string& path) {
   if (bn == nullptr || !bn->is_table()) r.fail("[tuning.bounds]", "missing table");
   const toml::table& bounds = *bn->as_table();
   r.only_keys(bounds, "[tuning.bounds]", {"P1", "P2", "Q1", "Q2", "R", "N", "I"});
-  for (size_t i = 0; i < 5; ++i) {
-    const auto range = r.numbers<2>(bounds.get(kWeightNames[i]), std::string("[tuning.bounds] ") + kWeightNames[i]);
-    if (!(range[0] > 0) || !(range[1] >= range[0]))
-      r.fail(std::string("[tuning.bounds] ") + kWeightNames[i], "must be [low, high] with 0 < low <= high");
-    c.lower[i] = range[0];
-    c.upper[i] = range[1];
-  }
+  auto weight_range = [&](const char* name, double* lower, double* upper) {
+    const std::string key = std::string("[tuning.bounds] ") + name;
+    const auto range = r.numbers<2>(bounds.get(name), key);
+    if (!(range[0] > 0) || !(range[1] >= range[0])) r.fail(key, "must be [low, high] with 0 < low <= high");
+    *lower = range[0];
+    *upper = range[1];
+  };
+  for (size_t i = 0; i < 5; ++i) weight_range(kWeightNames[i], &c.lower[i], &c.upper[i]);
   const auto n = r.numbers<2>(bounds.get("N"), "[tuning.bounds] N");
   if (n[0] < 1 || n[1] > kMpcMaxHorizon || n[1] < n[0] || n[0] != std::round(n[0]) || n[1] != std::round(n[1]))
     r.fail("[tuning.bounds] N", "must be integers [low, high] within 1.." + std::to_string(kMpcMaxHorizon));
@@ -131,11 +132,7 @@ TuneConfig load_tune_config(const std::string& path) {
   c.horizon_max = int(n[1]);
   if (c.law == MpcLaw::OffsetFree) {
     if (bounds.get("I") == nullptr) r.fail("[tuning.bounds] I", "missing: the offset-free law tunes its integral weight");
-    const auto range = r.numbers<2>(bounds.get("I"), "[tuning.bounds] I");
-    if (!(range[0] > 0) || !(range[1] >= range[0]))
-      r.fail("[tuning.bounds] I", "must be [low, high] with 0 < low <= high");
-    c.i_lower = range[0];
-    c.i_upper = range[1];
+    weight_range("I", &c.i_lower, &c.i_upper);
     if (c.horizon_min < 2) r.fail("[tuning.bounds] N", "must start at 2 or more for the offset-free law");
   } else if (bounds.get("I") != nullptr) {
     r.fail("[tuning.bounds] I", "only the offset-free law has an integral weight (law = \"offset_free\")");
