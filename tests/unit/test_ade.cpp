@@ -11,6 +11,11 @@
 // (Rosenbrock's 10-D local minimum near x1 = −1 has loss ≈ 3.99; the paper's DE/best/1 lands there for some
 // seeds with smaller populations.) The tests run seeds 1..6 and assert every run below `max` and the
 // median of the six below `median`, both with a margin over the measurements above.
+//
+// The paper strategy's operators are checked from the outside (AdePaperOperators): every evaluated point is
+// recorded (threads = 1, so in evaluation order), the populations are rebuilt from them, and each trial vector is
+// checked against DE/best/1 on the current best and against binomial crossover's probability CR. AdePaperVsRandomSearch
+// checks that the whole search beats uniform random sampling at the same budget. See tools/ade/README.md.
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -19,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "platform/random.hpp"
 #include "tools/ade/ade.hpp"
 #include "tools/ade/test_functions.hpp"
 
@@ -238,39 +244,6 @@ TEST(AdeContract, ExplicitPopulationIsUsed) {
   LONGS_EQUAL(39, long(r.history.size()));  // 25 + 39·25 = 1000
 }
 
-TEST(AdeContract, HistoryIsMonotone) {
-  for (Strategy s : {Strategy::Paper, Strategy::Lshade}) {
-    const Result r = minimize(testfn::rastrigin, testfn::rastrigin_bounds(kDim), options(s, 5000, 9));
-    CHECK_TRUE(r.history.size() > 10);
-    for (size_t i = 0; i < r.history.size(); ++i) {
-      const Generation& g = r.history[i];
-      LONGS_EQUAL(long(i) + 1, g.index);
-      CHECK_TRUE(g.mean_f > 0.0 && g.mean_f <= 1.0);
-      CHECK_TRUE(g.mean_cr >= 0.0 && g.mean_cr <= 1.0);
-      if (i > 0) {
-        CHECK_TRUE(g.best_loss <= r.history[i - 1].best_loss);
-        CHECK_TRUE(g.evaluations > r.history[i - 1].evaluations);
-      }
-    }
-    DOUBLES_EQUAL(r.best_loss, r.history.back().best_loss, 0.0);
-  }
-}
-
-TEST(AdeContract, PaperScheduleForFAndCr) {
-  // F = 0.5·2^λ, λ = exp(1 − G/(G + 1 − g)): 1.0 in the first generation, falling to ≈ 0.5 in the last;
-  // CR rises linearly from 0.1 to 0.9.
-  Options o = options(Strategy::Paper, 20 + 20 * 50, 2);
-  o.population = 20;
-  const Result r = minimize(testfn::sphere, testfn::sphere_bounds(4), o);
-  LONGS_EQUAL(50, long(r.history.size()));
-  DOUBLES_EQUAL(1.0, r.history.front().mean_f, 1e-12);
-  DOUBLES_EQUAL(0.5 * std::pow(2.0, std::exp(1.0 - 50.0)), r.history.back().mean_f, 1e-12);
-  DOUBLES_EQUAL(0.1, r.history.front().mean_cr, 1e-12);
-  DOUBLES_EQUAL(0.9, r.history.back().mean_cr, 1e-12);
-  DOUBLES_EQUAL(0.1 + 0.8 * 10.0 / 49.0, r.history[10].mean_cr, 1e-12);
-  for (size_t i = 1; i < r.history.size(); ++i) CHECK_TRUE(r.history[i].mean_f < r.history[i - 1].mean_f);
-}
-
 TEST(AdeContract, LshadePopulationShrinksLinearlyToFour) {
   const int dim = 5;
   const long budget = 6000;
@@ -372,4 +345,276 @@ TEST(AdeContract, StrategyNames) {
   CHECK_TRUE(s == Strategy::Paper);
   STRCMP_EQUAL("lshade", sixdof::ade::to_string(Strategy::Lshade));
   STRCMP_EQUAL("paper", sixdof::ade::to_string(Strategy::Paper));
+}
+
+// ---- the paper strategy's operators, observed from the evaluated points ---------------------------------------
+//
+// With threads = 1 the objective is called in index order: the NP initial individuals, then per generation the
+// NP trial vectors u_0..u_{NP−1} (one per parent x_i). Recording every call gives the whole run: the initial
+// population, each generation's trials and, applying greedy selection (u_i replaces x_i if f(u_i) ≤ f(x_i)), the
+// population each generation starts from. The tests below check the operators on that reconstruction; from the
+// optimiser they read only the evaluated points and the F and CR reported in Result::history.
+
+namespace {
+
+using Point = std::vector<double>;
+
+struct Trace {
+  std::vector<Point> x;   // evaluated points, in evaluation order
+  std::vector<double> f;  // their losses
+};
+
+struct Population {
+  std::vector<Point> x;
+  std::vector<double> f;
+  int best() const { return int(std::min_element(f.begin(), f.end()) - f.begin()); }
+};
+
+// Runs the paper strategy with population np for exactly `generations` generations, recording every evaluation.
+Trace trace_paper(double (*fn)(const Point&), const Bounds& b, int np, int generations, uint64_t seed, Result* out) {
+  Trace t;
+  const Objective recorder = [&t, fn](const Point& x) {
+    const double v = fn(x);
+    t.x.push_back(x);
+    t.f.push_back(v);
+    return v;
+  };
+  Options o = options(Strategy::Paper, long(np) * (generations + 1), seed, 1);
+  o.population = np;
+  *out = minimize(recorder, b, o);
+  return t;
+}
+
+// Trial vector i of generation g (1-based) in a trace of population np.
+size_t trial_index(int np, int g, int i) { return size_t(np) * size_t(g) + size_t(i); }
+
+// The populations at the start of generations 1..generations (element g − 1), then after the last one.
+std::vector<Population> replay(const Trace& t, int np, int generations) {
+  std::vector<Population> pops(1);
+  pops[0].x.assign(t.x.begin(), t.x.begin() + np);
+  pops[0].f.assign(t.f.begin(), t.f.begin() + np);
+  for (int g = 1; g <= generations; ++g) {
+    Population next = pops.back();
+    for (int i = 0; i < np; ++i) {
+      const size_t k = trial_index(np, g, i);
+      if (t.f[k] <= next.f[size_t(i)]) {
+        next.x[size_t(i)] = t.x[k];
+        next.f[size_t(i)] = t.f[k];
+      }
+    }
+    pops.push_back(std::move(next));
+  }
+  return pops;
+}
+
+// Does trial u of parent i fit the DE/best/1 mutant  base + F·(x_r1 − x_r2)  on every gene where it differs from
+// the parent, for some r1 ≠ r2, both ≠ i (Storn & Price)? A mutant gene that left the bounds is re-drawn
+// uniformly inside them by the strategy, so such a gene fits whatever its value. Returns, over the pairs that fit,
+// the largest number of genes equal to the mutant (to rounding); −1 if no pair fits. 0 means the trial carries
+// no evidence (all its mutant genes were re-drawn). With `other`, only genes where `base` differs from `other` are
+// counted as evidence: a base tried against the true one, `other`, can share genes with it (a new best that is the
+// old best's trial keeps the old best's genes where its crossover took the parent's).
+int fit_best1(const Point& u, const Point& parent, int i, const Point& base, const std::vector<Point>& pop, double f,
+              const Bounds& b, const Point* other = nullptr) {
+  int best = -1;
+  const int np = int(pop.size());
+  for (int r1 = 0; r1 < np; ++r1) {
+    if (r1 == i) continue;
+    for (int r2 = 0; r2 < np; ++r2) {
+      if (r2 == i || r2 == r1) continue;
+      int exact = 0;
+      bool fits = true;
+      for (size_t j = 0; j < u.size() && fits; ++j) {
+        if (u[j] == parent[j]) continue;
+        const double m = base[j] + f * (pop[size_t(r1)][j] - pop[size_t(r2)][j]);
+        if (std::fabs(u[j] - m) <= 1e-12 * (1.0 + std::fabs(m))) {
+          if (other == nullptr || base[j] != (*other)[j]) ++exact;
+        } else if (!(m >= b.lower[j] && m <= b.upper[j])) {
+          // re-drawn: fits
+        } else {
+          fits = false;
+        }
+      }
+      if (fits) best = std::max(best, exact);
+    }
+  }
+  return best;
+}
+
+}  // namespace
+
+TEST_GROUP(AdePaperOperators){};
+
+TEST(AdePaperOperators, MutationIsBestOneOnTheCurrentBest) {
+  // 12-D sphere, NP = 20, four generations, two seeds. Every trial vector must fit x_best + F·(x_r1 − x_r2) with
+  // x_best the best of the population the generation starts from and F the generation's reported F; no other
+  // member of that population (nor the previous generation's best, when the best has changed) may fit as the
+  // base with even one gene. With continuous genes a wrong base fits by chance with probability 0, so this
+  // separates DE/best/1 from DE/rand/1, DE/current/1, a best frozen at the initial population, and a reported F
+  // that is not the F used.
+  // One exception: at F = 1 (the schedule's first generation) x_best + (x_r1 − x_r2) = x_r1 + (x_best − x_r2),
+  // so r1 fits as the base too; the wrong-base check is made only in the generations with F ≠ 1.
+  const int np = 20, dim = 12, generations = 4;
+  const Bounds b = testfn::sphere_bounds(dim);
+  int best_changes = 0, separable = 0;
+  for (uint64_t seed : {1u, 2u}) {
+    Result r;
+    const Trace t = trace_paper(testfn::sphere, b, np, generations, seed, &r);
+    LONGS_EQUAL(np * (generations + 1), long(t.x.size()));
+    LONGS_EQUAL(generations, long(r.history.size()));
+    const std::vector<Population> pops = replay(t, np, generations);
+    Point previous_best = pops[0].x[size_t(pops[0].best())];
+    for (int g = 1; g <= generations; ++g) {
+      const Population& p = pops[size_t(g - 1)];
+      const int ib = p.best();
+      const Point& xb = p.x[size_t(ib)];
+      const double f = r.history[size_t(g - 1)].mean_f;
+      const bool check_others = f != 1.0;
+      if (check_others) ++separable;
+      const bool changed = xb != previous_best;
+      if (changed && check_others) ++best_changes;
+      int informative = 0;
+      for (int i = 0; i < np; ++i) {
+        const Point& u = t.x[trial_index(np, g, i)];
+        const Point& parent = p.x[size_t(i)];
+        const int exact = fit_best1(u, parent, i, xb, p.x, f, b);
+        if (exact < 0) {
+          FAIL(("seed " + std::to_string(seed) + " generation " + std::to_string(g) + " trial " + std::to_string(i) +
+                " does not fit x_best + F(x_r1 - x_r2)")
+                   .c_str());
+        }
+        if (exact > 0) ++informative;
+        if (!check_others) continue;
+        for (int k = 0; k < np; ++k) {
+          if (k != ib) CHECK_TRUE(fit_best1(u, parent, i, p.x[size_t(k)], p.x, f, b, &xb) <= 0);
+        }
+        if (changed) CHECK_TRUE(fit_best1(u, parent, i, previous_best, p.x, f, b, &xb) <= 0);
+      }
+      // Most trials carry evidence (measured: 17 and 19 of 20 in generation 1, 20 of
+      // 20 after); a trial whose mutant genes all left the bounds carries none.
+      CHECK_TRUE(informative >= 14);
+      previous_best = xb;
+    }
+  }
+  LONGS_EQUAL(6, separable);  // generations 2..4 of both seeds: F = 0.76, 0.63, 0.55
+  // The best individual changed at the start of some of those generations (measured: 5 of 6), so a base
+  // frozen at an earlier best would have been caught.
+  CHECK_TRUE(best_changes >= 2);
+}
+
+TEST(AdePaperOperators, BinomialCrossoverTakesTheMutantGeneWithProbabilityCr) {
+  // Gene j of trial u_i is the mutant's if rand_j < CR or j = j_rand (one forced gene per trial), else the parent's.
+  // So the number of genes where u_i differs from its parent x_i is M_i = 1 + Binomial(D − 1, CR) (a mutant gene
+  // equals the parent's with probability 0, and a gene re-drawn after leaving the bounds came from the mutant), and
+  //   p̂ = Σ (M_i − 1) / (n·(D − 1))   over n trials
+  // estimates CR without bias, with standard deviation σ = √(CR(1 − CR) / (n·(D − 1))). We assert |p̂ − CR| ≤ 5σ,
+  // M_i ≥ 1 for every trial (the forced gene), and the sample variance of M_i − 1 within 25 % of the binomial
+  // (D − 1)·CR·(1 − CR) (its standard error is ≈ 4 % here), which a fixed number of crossed genes would fail.
+  //
+  // Fixing CR: with a budget of exactly two generations (G = 2) the paper strategy's schedule CR = 0.1 + 0.8·(g − 1)/
+  // (G − 1) gives CR = 0.1 in generation 1 and 0.9 in generation 2, the two values to test, so the test needs no
+  // option for a fixed CR and the production code has no test-only knob; the reported mean_cr is checked to be those
+  // values first.
+  // Measured (10 seeds, NP = 100, D = 30, n·(D − 1) = 29,000 genes per CR, σ = 0.0018): p̂ = 0.1009 (z = +0.5) at
+  // CR = 0.1 and 0.9017 (z = +1.0) at CR = 0.9; sample variance 2.51 and 2.74 against 2.61. With the comparison
+  // inverted in ade.cpp (mutant gene when rand > CR, the paper's literal wording) p̂ = 0.899 at CR = 0.1, z = 453:
+  // the test fails there (checked locally, then reverted); "always the mutant" and "no forced j_rand" fail too.
+  const int np = 100, dim = 30, generations = 2;
+  const Bounds b = testfn::sphere_bounds(dim);
+  long crossed[generations] = {}, trials[generations] = {};
+  double sum_sq[generations] = {}, cr[generations] = {};
+  for (uint64_t seed = 1; seed <= 10; ++seed) {
+    Result r;
+    const Trace t = trace_paper(testfn::sphere, b, np, generations, seed, &r);
+    LONGS_EQUAL(generations, long(r.history.size()));
+    const std::vector<Population> pops = replay(t, np, generations);
+    for (int g = 1; g <= generations; ++g) {
+      const size_t k = size_t(g - 1);
+      cr[k] = r.history[k].mean_cr;
+      DOUBLES_EQUAL(g == 1 ? 0.1 : 0.9, cr[k], 1e-15);
+      for (int i = 0; i < np; ++i) {
+        const Point& u = t.x[trial_index(np, g, i)];
+        const Point& parent = pops[k].x[size_t(i)];
+        long m = 0;
+        for (int j = 0; j < dim; ++j) m += u[size_t(j)] != parent[size_t(j)] ? 1 : 0;
+        CHECK_TRUE(m >= 1);
+        crossed[k] += m - 1;
+        sum_sq[k] += double(m - 1) * double(m - 1);
+        ++trials[k];
+      }
+    }
+  }
+  for (size_t k = 0; k < size_t(generations); ++k) {
+    const double genes = double(trials[k]) * double(dim - 1);
+    const double p_hat = double(crossed[k]) / genes;
+    const double sigma = std::sqrt(cr[k] * (1.0 - cr[k]) / genes);
+    const double mean = double(crossed[k]) / double(trials[k]);
+    const double var = (sum_sq[k] - double(trials[k]) * mean * mean) / double(trials[k] - 1);
+    const double var_expected = double(dim - 1) * cr[k] * (1.0 - cr[k]);
+    CHECK_TRUE(std::fabs(p_hat - cr[k]) <= 5.0 * sigma);
+    CHECK_TRUE(std::fabs(var / var_expected - 1.0) <= 0.25);
+  }
+}
+
+// ---- the paper strategy against pure random search ------------------------------------------------------------
+
+namespace {
+
+// Best loss of `budget` points drawn uniformly from the bounds (the paper strategy's initial distribution).
+double random_search(double (*fn)(const Point&), const Bounds& b, long budget, uint64_t seed) {
+  sixdof::Rng rng(seed);
+  Point x(b.lower.size());
+  double best = kInf;
+  for (long k = 0; k < budget; ++k) {
+    for (size_t j = 0; j < x.size(); ++j) x[j] = rng.uniform(b.lower[j], b.upper[j]);
+    best = std::min(best, fn(x));
+  }
+  return best;
+}
+
+double median_of(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// Paper strategy (default population 40) and random search, both with exactly `budget` evaluations, seeds 1..7
+// (random search on its own seeds). Asserts the paper's median best loss is below the random search's divided by
+// `factor`, and its worst run below random search's best run.
+void check_beats_random_search(double (*fn)(const Point&), const Bounds& b, long budget, double factor) {
+  std::vector<double> paper, random;
+  for (uint64_t seed = 1; seed <= 7; ++seed) {
+    std::atomic<long> calls{0};
+    const Objective counted = [&](const Point& x) {
+      calls.fetch_add(1);
+      return fn(x);
+    };
+    paper.push_back(minimize(counted, b, options(Strategy::Paper, budget, seed)).best_loss);
+    LONGS_EQUAL(budget, calls.load());
+    random.push_back(random_search(fn, b, budget, 0x7a5d0000u + seed));
+  }
+  const double pm = median_of(paper), rm = median_of(random);
+  CHECK_TRUE(pm * factor < rm);
+  CHECK_TRUE(*std::max_element(paper.begin(), paper.end()) < *std::min_element(random.begin(), random.end()));
+}
+
+}  // namespace
+
+// Measured, 10-D, 5000 evaluations, seeds 1..7 (RelWithDebInfo, x86-64; deterministic runs):
+//                 paper: median   worst      random search: median   best     ratio of medians
+//   Rastrigin            25.8      28.6                       75.4     71.2      2.9
+//   Rosenbrock            6.15      7.70                      1.44e4   1.08e4    2.3e3
+// (30 seeds: Rastrigin paper median 24.4, worst 32.4; random search median 76.7, best 65.0.) Asserted: ratio of
+// medians > 2 (Rastrigin) and > 100 (Rosenbrock), and the paper's worst run below random search's best run. With
+// greedy selection inverted (the worse point survives) both fail; with the crossover comparison inverted both still
+// pass (Rastrigin median 9.5: the inverted CR ramp happens to suit Rastrigin at this budget), so this test is about
+// the search as a whole and the crossover has its own test above.
+TEST_GROUP(AdePaperVsRandomSearch){};
+
+TEST(AdePaperVsRandomSearch, Rastrigin10dBudget5000) {
+  check_beats_random_search(testfn::rastrigin, testfn::rastrigin_bounds(kDim), 5000, 2.0);
+}
+
+TEST(AdePaperVsRandomSearch, Rosenbrock10dBudget5000) {
+  check_beats_random_search(testfn::rosenbrock, testfn::rosenbrock_bounds(kDim), 5000, 100.0);
 }

@@ -5,7 +5,7 @@
 //   Mutation      DE/best/1: v = x_best + F·(x_r1 − x_r2), r1 ≠ r2 ≠ i drawn uniformly from the population,
 //                 x_best the best individual at the start of the generation.
 //   Crossover     binomial: u_j = v_j if rand_j < CR or j = j_rand, else x_j (one uniform number per
-//                 dimension, plus one forced dimension j_rand).
+//                 dimension, plus one forced dimension j_rand); see "Departures" below.
 //   Selection     greedy one-to-one: the trial replaces its parent if f(u) ≤ f(x).
 //   Initialisation uniform inside the bounds (integer dimensions: uniform over the integers in the bounds).
 //   Population    max(20, 4·D) by default. Storn & Price's NP = 10·D was measured too slow for the budgets
@@ -28,6 +28,26 @@
 //                 G = ceil((max_evaluations − NP) / NP), the number of generations the budget allows.
 //   Bounds        a trial component outside its bounds is re-drawn uniformly inside them (the classic DE
 //                 repair; reflection would pile points at the bounds).
+//
+//   Departures from the paper's text (also in tools/ade/README.md)
+//   1. Crossover direction. The paper's crossover sentence (a random number per dimension compared with CR)
+//      reads as keeping the mutant gene when the random number is GREATER than CR. Taken literally, CR would be
+//      the probability of keeping the parent's gene, which contradicts the paper's own statement that CR is
+//      the crossover probability and the binomial crossover of standard DE (Storn & Price, "Differential
+//      evolution — a simple and efficient heuristic for global optimization over continuous spaces", J. Global
+//      Optimization 11, 1997), where the mutant gene is taken when rand_j ≤ CR or j = j_rand. The code uses the
+//      standard crossover (rand_j < CR: rand_j is uniform on [0, 1), so the probability is exactly CR).
+//      Measured with a locally patched copy (the literal reading is not an option of the code), 10-D, default
+//      NP = 40, 20,000 evaluations, median best loss over 11 seeds, standard / literal: sphere 7e-31 / 1e-27,
+//      Rosenbrock 0.055 / 2.5, Rastrigin 0 / 5.0, Ackley 8e-15 / 1.5e-14. At 5,000 evaluations the literal
+//      reading is better on Rastrigin (median 9.5 against 25.8, seeds 1..7): the choice rests on the
+//      definition of CR, not on these numbers.
+//   2. Adaptation law. The paper adapts F and CR but publishes no rule; the schedule above (F from 1.0 down to
+//      ≈ 0.5, CR linearly from 0.1 to 0.9) is our choice from the adaptive-DE literature, on the explore-then-
+//      converge argument given there. It was not selected by a measurement against other laws (the
+//      measurement above is of the population size). For reference only, a fixed F = 0.5, CR = 0.9 (Storn &
+//      Price's usual setting; locally patched copy, same setting as in 1.) stagnates with DE/best/1 at NP = 40:
+//      median sphere 17.5, Rosenbrock 85, Rastrigin 15.9, Ackley 3.0.
 //
 // Strategy::Lshade — R. Tanabe, A. Fukunaga, "Improving the search performance of SHADE using linear
 // population size reduction", IEEE CEC 2014 (SHADE: same authors, CEC 2013).

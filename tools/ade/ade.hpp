@@ -7,6 +7,12 @@
 //           current-to-pbest/1 with an external archive, linear population-size reduction.
 // The laws, their sources and every choice the papers leave open are documented in ade.cpp.
 //
+// Departures of Strategy::Paper from the paper's text (details and measurements in ade.cpp and README.md):
+//   - crossover: the standard binomial one (mutant gene when rand_j < CR, or j = j_rand), not the paper's
+//     literal wording (mutant when rand > CR), under which CR would be the probability of keeping the parent;
+//   - F and CR: the paper gives no adaptation rule; the code uses a fixed schedule from the adaptive-DE
+//     literature, F falling from 1.0 to ≈ 0.5 and CR rising linearly from 0.1 to 0.9 over the budget.
+//
 // Reproducibility: every random number is drawn in the calling thread, from the project's portable
 // SplitMix64 (platform/random.hpp); only the objective evaluations of a generation run in parallel. The
 // same seed therefore gives a bit-identical Result for any thread count.
