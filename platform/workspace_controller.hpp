@@ -317,7 +317,7 @@ class WorkspaceController {
       }
       const VelocityCommand<S> v =
           mpc ? mpc_command(c, i, windows_.window(i), pose_(i), r.pose_rate(i), last_command_(i), integral_(i))
-              : pi_[i].step(c.pi[i], r.reference(i), pose_(i), c.ts, c.limits[i]);
+              : pi_[i].step(c.pi[i], r.reference(i), r.reference_rate(i), pose_(i), c.ts, c.limits[i]);
       r.acceleration(i) = v.acceleration;
       r.axis_velocity(i) = v.velocity;
       if (v.saturated) r.saturated |= uint8_t(1u << i);

@@ -231,3 +231,79 @@ TEST(Tuning, ReportCarriesParametersBreakdownAndConvergence) {
   DOUBLES_EQUAL(g["loss"].get<double>(), sum, 1e-9 * sum);
   CHECK_TRUE(g["convergence"].size() > 1);
 }
+
+TEST_GROUP(Comparison){};
+
+TEST(Comparison, AStreamedCircleIsTheReferenceAndTheMeasuredLegsCarryTheOffset) {
+  Scenario s = paper();
+  s.ts = 0.01;
+  s.controller = ControllerKind::Pi;
+  for (auto& g : s.pi) g = {8.0, 1.0, 1.0};
+  Move circle;
+  circle.target = s.platform.geometry.home;
+  circle.circle = {0.005, 1.0, 1};
+  s.moves = {circle};
+  s.settle = 0.2;
+  const SimResult r = run_closed_loop(s, controller_settings(s, nullptr), true);
+  CHECK_TRUE(r.ok);
+  // A quarter turn in: the set-point is the centre plus r along y (the circle starts at home, its centre r
+  // back along x), held with no reference velocity; after the turn, home again.
+  const SimSample& quarter = r.samples[25];
+  DOUBLES_EQUAL(0.25, quarter.t, 1e-12);
+  DOUBLES_EQUAL(s.platform.geometry.home(0) - 0.005, quarter.reference(0), 1e-6);
+  DOUBLES_EQUAL(s.platform.geometry.home(1) + 0.005, quarter.reference(1), 1e-6);
+  DOUBLES_EQUAL(0.0, quarter.reference_rate(1), 0);
+  DOUBLES_EQUAL(s.platform.geometry.home(1), r.samples.back().reference(1), 1e-9);
+  // The platform follows it within a few mm (PI at kp = 8 /s lags the 31 mm/s circle).
+  CHECK_TRUE(r.axes[1].peak_error > 0.5 && r.axes[1].peak_error < 5);
+
+  // Legs measured 0.5 mm long: the controller's FK pose is off, so the true pose settles off target by
+  // about that much, and not by nothing.
+  Scenario hold = paper();
+  hold.ts = 0.01;
+  hold.controller = ControllerKind::Pi;
+  for (auto& g : hold.pi) g = {8.0, 1.0};
+  hold.moves = {Move{"still", hold.platform.geometry.home, 0, ProfileShape::Trapezoidal, {}}};
+  hold.settle = 2.0;
+  hold.leg_offset = Vector6<double>::Constant(0.5e-3);
+  const SimResult off = run_closed_loop(hold, controller_settings(hold, nullptr), false);
+  CHECK_TRUE(off.ok);
+  CHECK_TRUE(off.move_ends[0].error[2] > 0.3 && off.move_ends[0].error[2] < 1.0);  // z, mm: all legs longer
+}
+
+TEST(Comparison, WithoutLookAheadTheRowsAgreeOnAConstantWindowOnly) {
+  const GainTable full = paper_table();
+  const GainTable flat = without_look_ahead(full);
+  for (int a = 0; a < kAxes; ++a) {
+    const MpcGainRow<float>& f = full.axis[a].row;
+    const MpcGainRow<float>& n = flat.axis[a].row;
+    const int len = 2 * (f.horizon + 1);
+    float constant[kMpcMaxReference], ramp[kMpcMaxReference];
+    for (int k = 0; k < len; k += 2) {
+      constant[k] = 0.01f;
+      constant[k + 1] = 0.02f;
+      ramp[k] = 0.01f + 0.02f * float(k / 2) * 0.1f;
+      ramp[k + 1] = 0.02f;
+    }
+    for (int k = 2; k < len; ++k) DOUBLES_EQUAL(0.0, n.kr[k], 0);
+    DOUBLES_EQUAL(mpc_acceleration(f, 0.005f, 0.01f, constant), mpc_acceleration(n, 0.005f, 0.01f, constant), 1e-4);
+    if (f.horizon > 1 || f.kr[2] != 0.0f)  // the look-ahead sees the ramp go on; the flat rows do not
+      CHECK_TRUE(std::fabs(mpc_acceleration(f, 0.005f, 0.01f, ramp) - mpc_acceleration(n, 0.005f, 0.01f, ramp)) > 1e-3);
+  }
+}
+
+TEST(Comparison, ATunedParameterOnTheEdgeOfItsBoxIsReported) {
+  TuneConfig c = load_tune_config(kRoot + "/tools/scenarios/paper_tuning.toml");
+  TuneResult r;
+  GroupResult g;
+  g.name = "translation";
+  // log10 P1 P2 Q1 Q2 R, N: R at its lower bound 1e-4, N at its upper 20, the rest inside.
+  g.ade.best = {1.0, 1.0, 1.0, 1.0, -4.0, 20};
+  r.groups = {g};
+  const std::vector<std::string> w = bound_warnings(c, r);
+  CHECK_EQUAL(2u, w.size());
+  STRCMP_CONTAINS("translation: R at its lower bound 0.0001", w[0].c_str());
+  STRCMP_CONTAINS("translation: N at its upper bound 20", w[1].c_str());
+  r.groups[0].ade.best = {1.0, 1.0, 1.0, 1.0, -2.0, 5};
+  CHECK_EQUAL(0u, bound_warnings(c, r).size());
+}

@@ -79,30 +79,44 @@ TEST(PiController, ProportionalAndIntegralAction) {
   PiController<double> pi;
   pi.reset();
   const CommandLimits<double> lim{10, 1000};
-  VelocityCommand<double> c = pi.step({2.0, 0.5}, 1.0, 0.9, 0.1, lim);  // e = 0.1
+  VelocityCommand<double> c = pi.step({2.0, 0.5}, 1.0, 0.0, 0.9, 0.1, lim);  // e = 0.1
   DOUBLES_EQUAL(2.0 * 0.1 + 0.5 * 0.01, c.velocity, 1e-12);
-  c = pi.step({2.0, 0.5}, 1.0, 0.9, 0.1, lim);
+  c = pi.step({2.0, 0.5}, 1.0, 0.0, 0.9, 0.1, lim);
   DOUBLES_EQUAL(2.0 * 0.1 + 0.5 * 0.02, c.velocity, 1e-12);
+}
+
+TEST(PiController, TheReferenceVelocityIsFedForwardWithItsGain) {
+  PiController<double> pi;
+  pi.reset();
+  const CommandLimits<double> lim{10, 1000};
+  // kv = 1: the planned rate 0.3 passes through; on target (e = 0) the output is the feed-forward alone.
+  VelocityCommand<double> c = pi.step({2.0, 0.5, 1.0}, 1.0, 0.3, 1.0, 0.1, lim);
+  DOUBLES_EQUAL(0.3, c.velocity, 1e-12);
+  c = pi.step({2.0, 0.5, 0.5}, 1.0, 0.3, 0.9, 0.1, lim);  // e = 0.1, half the rate
+  DOUBLES_EQUAL(0.15 + 2.0 * 0.1 + 0.5 * 0.01, c.velocity, 1e-12);
+  PiController<double> plain;
+  plain.reset();
+  DOUBLES_EQUAL(0.0, plain.step({2.0, 0.5}, 1.0, 0.3, 1.0, 0.1, lim).velocity, 0);  // the paper's PI: kv = 0
 }
 
 TEST(PiController, AntiWindupAndRateLimit) {
   PiController<double> pi;
   pi.reset();
   const CommandLimits<double> lim{0.1, 0.5};  // |Vr| ≤ 0.1, |ΔVr| ≤ 0.05 per 0.1 s
-  VelocityCommand<double> c = pi.step({1.0, 1.0}, 10.0, 0.0, 0.1, lim);
+  VelocityCommand<double> c = pi.step({1.0, 1.0}, 10.0, 0.0, 0.0, 0.1, lim);
   DOUBLES_EQUAL(0.05, c.velocity, 1e-12);  // rate-limited
   CHECK_TRUE(c.saturated);
-  for (int i = 0; i < 50; ++i) c = pi.step({1.0, 1.0}, 10.0, 0.0, 0.1, lim);
+  for (int i = 0; i < 50; ++i) c = pi.step({1.0, 1.0}, 10.0, 0.0, 0.0, 0.1, lim);
   DOUBLES_EQUAL(0.1, c.velocity, 1e-12);
   DOUBLES_EQUAL(0.0, pi.integral(), 1e-12);  // saturated toward the error: no wind-up
   // The error reverses: the output heads down at the rate limit at once (no stored
   // wind-up to unwind); while the limit clips it toward the error, nothing integrates.
-  c = pi.step({1.0, 1.0}, -0.02, 0.0, 0.1, lim);
+  c = pi.step({1.0, 1.0}, -0.02, 0.0, 0.0, 0.1, lim);
   DOUBLES_EQUAL(0.05, c.velocity, 1e-12);
-  c = pi.step({1.0, 1.0}, -0.02, 0.0, 0.1, lim);
+  c = pi.step({1.0, 1.0}, -0.02, 0.0, 0.0, 0.1, lim);
   DOUBLES_EQUAL(0.0, c.velocity, 1e-12);
   DOUBLES_EQUAL(0.0, pi.integral(), 1e-12);
-  c = pi.step({1.0, 1.0}, -0.02, 0.0, 0.1, lim);
+  c = pi.step({1.0, 1.0}, -0.02, 0.0, 0.0, 0.1, lim);
   DOUBLES_EQUAL(-0.02 - 0.002, c.velocity, 1e-12);  // inside the limits again: plain PI
   DOUBLES_EQUAL(-0.002, pi.integral(), 1e-12);
   CHECK_FALSE(c.saturated);

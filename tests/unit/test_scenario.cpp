@@ -129,8 +129,10 @@ TEST(Scenario, BrokenTuningFilesAreRefused) {
                   error_of(replaced(ok, "I  = [1e3, 1e13]", "")).c_str());
   STRCMP_CONTAINS("[tuning.bounds] I: must be [low, high] with 0 < low <= high",
                   error_of(replaced(ok, "I  = [1e3, 1e13]", "I  = [1e3, 1e2]")).c_str());
-  STRCMP_CONTAINS("[tuning.bounds] I: only the offset-free law",
-                  error_of(replaced(ok, "law = \"offset_free\"", "law = \"paper\"")).c_str());
+  // The paper's law ignores I (the demo's comparison tunes the offset-free law from the same file).
+  CHECK_EQUAL(std::string(""), error_of(replaced(ok, "law = \"offset_free\"", "law = \"paper\"")));
+  STRCMP_CONTAINS("[tuning.bounds] kp: must be [low, high] with 0 < low <= high",
+                  error_of(replaced(ok, "kp = [1e-1, 1e3]", "kp = [10, 1]")).c_str());
   STRCMP_CONTAINS("[tuning] law: must be one of paper, offset_free",
                   error_of(replaced(ok, "law = \"offset_free\"", "law = \"pid\"")).c_str());
   STRCMP_CONTAINS("[tuning] evaluations: must be an integer",

@@ -453,7 +453,7 @@ class Parts {
         const Record& r = rec(k);
         float sum = 0;
         for (int i = 0; i < kAxes; ++i)
-          sum += pi_[i].step(settings_.pi[i], r.reference(i), r.pose(i), settings_.ts, settings_.limits[i]).velocity;
+          sum += pi_[i].step(settings_.pi[i], r.reference(i), 0.0f /* the firmware PI: kv = 0 */, r.pose(i), settings_.ts, settings_.limits[i]).velocity;
         return sum;
       });
     }

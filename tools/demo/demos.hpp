@@ -24,8 +24,9 @@ int run_kinematics_demo(const KinematicsDemoOptions& options);
 struct PaperDemoOptions {
   std::string scenario = std::string(SIXDOF_SOURCE_DIR) + "/tools/scenarios/paper.toml";
   std::string tuning = std::string(SIXDOF_SOURCE_DIR) + "/tools/scenarios/paper_tuning.toml";
+  std::string scoring = std::string(SIXDOF_SOURCE_DIR) + "/tools/scenarios/paper_heldout.toml";
   std::string out = "build/demo";
-  long evaluations = 600;  ///< the quick tuning budget per gain group
+  long evaluations = 0;  ///< the tuning budget per gain group and controller; 0: the tuning file's
 };
 void add_paper_demo_options(CLI::App& app, PaperDemoOptions& options);
 int run_paper_demo(const PaperDemoOptions& options);

@@ -1,16 +1,17 @@
-// The paper's experiment on the simulated platform: tune the MPC gains with
-// ADE (a quick budget), run the scenario with PI, with MPC at the tuned horizon
-// and with MPC at the paper's N = 3, and print Table 1 — the cumulative absolute
-// tracking error per axis — beside the paper's figures. Writes the CSV time
-// series, build/demo/table1.json and a summary; tools/sixdof demo then plots.
-#include <chrono>
+// The paper's experiment on the simulated platform, as a comparison a control engineer would accept:
+// every controller (the paper's PI, PI with velocity feed-forward, the paper's MPC and its variants, the
+// offset-free MPC) tuned by the same ADE with the same budget and loss on the paper's move, then scored
+// on that move (Table 1, beside the paper's figures), on a held-out set of moves none was tuned on, and
+// on that set with plants the gains were not tuned for. Writes the CSV time series of the paper's PI and
+// MPC, build/demo/table1.json, comparison.json and a summary; tools/sixdof demo then plots.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 
 #include "tools/demo/demos.hpp"
-#include "tools/gaingen/tune.hpp"
+#include "tools/gaingen/comparison.hpp"
 #include "tools/sim/summary.hpp"
 
 namespace sixdof {
@@ -20,15 +21,28 @@ namespace {
 constexpr double kPaperPi[kAxes] = {66.99, 95.54, 81.95, 9.36, 19.20, 24.74};
 constexpr double kPaperMpc[kAxes] = {21.95, 31.23, 31.54, 6.64, 11.03, 9.06};
 
-/// The tuned weights with the horizon replaced (the paper ran N = 3).
-GainTable with_horizon(const GainTable& tuned, int horizon) {
-  return remake_gain_table(tuned, double(tuned.axis[0].ts), horizon);
+nlohmann::json per_axis(const double (&v)[kAxes]) {
+  nlohmann::json j;
+  for (int i = 0; i < kAxes; ++i) j[axis_name(i)] = v[i];
+  return j;
 }
 
-nlohmann::json cumulative(const SimResult& r) {
-  nlohmann::json j;
-  for (int i = 0; i < kAxes; ++i) j[axis_name(i)] = r.axes[i].cumulative_abs_error;
-  return j;
+nlohmann::json case_json(const CaseScore& c) {
+  return {{"name", c.name}, {"ok", c.ok}, {"cumulative", per_axis(c.cumulative)}, {"peak", per_axis(c.peak)},
+          {"final_error", per_axis(c.final_error)}};
+}
+
+void print_heading(const std::vector<CandidateScore>& all, const char* first) {
+  std::printf("%-20s", first);
+  for (const CandidateScore& c : all) std::printf(" %13s", c.name.c_str());
+  std::printf("\n");
+}
+
+/// "trans / rot": Σ of the three translations (mm) and of the three rotations (deg).
+void print_pair(double translation, double rotation, bool mark = false) {
+  char cell[32];
+  std::snprintf(cell, sizeof cell, "%.1f/%.2f%s", translation, rotation, mark ? "!" : "");
+  std::printf(" %13s", cell);
 }
 
 }  // namespace
@@ -36,95 +50,156 @@ nlohmann::json cumulative(const SimResult& r) {
 void add_paper_demo_options(CLI::App& app, PaperDemoOptions& o) {
   app.add_option("--scenario", o.scenario, "scenario TOML")->check(CLI::ExistingFile);
   app.add_option("--tuning", o.tuning, "tuning TOML")->check(CLI::ExistingFile);
+  app.add_option("--scoring", o.scoring, "held-out scoring scenario TOML")->check(CLI::ExistingFile);
   app.add_option("--out", o.out, "output folder");
-  app.add_option("--evaluations", o.evaluations, "ADE budget per gain group (quick)")->check(CLI::Range(10L, 1000000L));
+  app.add_option("--evaluations", o.evaluations, "ADE budget per gain group and controller (0: the tuning file's)")
+      ->check(CLI::Range(0L, 1000000L));
 }
 
 int run_paper_demo(const PaperDemoOptions& o) {
   std::filesystem::create_directories(o.out);
   TuneConfig tuning = load_tune_config(o.tuning);
   const Scenario base = load_scenario(o.scenario);
+  const Scenario scoring = load_scenario(o.scoring);
   // The rows depend on ts: a tuning for another period (firmware/config/tuning.toml tunes
   // the firmware's 4 ms) would give gains this scenario refuses.
   if (std::fabs(tuning.scenario.ts - base.ts) > 1e-9 * base.ts)
     throw ConfigError(o.tuning + " tunes at ts = " + std::to_string(tuning.scenario.ts) + " s, " + o.scenario +
                       " runs at " + std::to_string(base.ts) + " s");
-  tuning.ade.max_evaluations = o.evaluations;
-  const TuneResult tuned = tune(tuning);
-  write_binary(o.out + "/gain_table.bin", serialize(tuned.table));
-  std::ofstream(o.out + "/report.json") << tune_report(tuning, tuned).dump(2) << "\n";
+  tuning.scenario = base;
+  if (o.evaluations > 0) tuning.ade.max_evaluations = o.evaluations;
+  const std::vector<CandidateScore> all = compare_controllers(tuning, scoring);
 
   std::printf("sixdof demo: the paper's experiment on the simulated platform (%s)\n", o.scenario.c_str());
+  std::printf("ts = %.3f s; plant: tau %.0f ms, %d-cycle delay, Coulomb friction, 1 um encoder + noise\n", base.ts,
+              base.plant.leg.tau_s * 1e3, base.plant.leg.transport_delay_cycles);
   std::printf(
-      "ts = %.3f s, %zu move(s), %s velocity law; plant: tau %.0f ms, %d-cycle delay, Coulomb friction, "
-      "1 um encoder + noise\n",
-      base.ts, base.moves.size(), base.law == VelocityLaw::Paper ? "the paper's" : "the exact",
-      base.plant.leg.tau_s * 1e3, base.plant.leg.transport_delay_cycles);
-  std::printf("ADE (%s, seed %llu): %ld closed-loop evaluations per group in %.2f s\n",
-              ade::to_string(tuning.ade.strategy), static_cast<unsigned long long>(tuning.ade.seed),
-              tuning.ade.max_evaluations, tuned.seconds);
-  for (const GroupResult& g : tuned.groups)
-    std::printf("  %-11s P = [%.3g %.3g]  Q = [%.3g %.3g]  R = %.3g  N = %d  loss %.4g\n", g.name.c_str(),
-                g.weights.p[0], g.weights.p[1], g.weights.q[0], g.weights.q[1], g.weights.r, g.weights.horizon, g.loss);
-
-  struct Run {
-    const char* name;
-    ControllerKind kind;
-    GainTable table;
-    SimResult result;
-  };
-  std::vector<Run> runs = {{"pi", ControllerKind::Pi, tuned.table, {}},
-                           {"mpc", ControllerKind::Mpc, tuned.table, {}},
-                           {"mpc_n3", ControllerKind::Mpc, with_horizon(tuned.table, 3), {}}};
-  for (Run& r : runs) {
-    Scenario s = base;
-    s.controller = r.kind;
-    r.result = run_closed_loop(s, controller_settings(s, &r.table), true);
-    if (!r.result.ok) {
-      std::fprintf(stderr, "sixdof-demo: %s run failed: %s\n", r.name, r.result.failure.c_str());
-      return 1;
+      "Every controller tuned on the paper's move by the same ADE (seed %llu, %ld closed-loop evaluations per gain\n"
+      "group, the same loss); L-SHADE unless noted:\n",
+      static_cast<unsigned long long>(tuning.ade.seed), tuning.ade.max_evaluations);
+  for (const CandidateScore& c : all) {
+    std::printf("  %-9s %s\n", c.name.c_str(), c.what.c_str());
+    for (const GroupResult& g : c.tuned.groups) {
+      if (c.config.controller == ControllerKind::Pi)
+        std::printf("            %-11s kp = %.3g  ki = %.3g  loss %.4g\n", g.name.c_str(), g.pi.kp, g.pi.ki, g.loss);
+      else
+        std::printf("            %-11s P = [%.3g %.3g]  Q = [%.3g %.3g]  R = %.3g  N = %d%s  loss %.4g\n",
+                    g.name.c_str(), g.weights.p[0], g.weights.p[1], g.weights.q[0], g.weights.q[1], g.weights.r,
+                    g.weights.horizon,
+                    g.weights.law == MpcLaw::OffsetFree ? ("  I = " + std::to_string(g.weights.i)).c_str() : "",
+                    g.loss);
     }
-    write_samples_csv(r.result, o.out + "/" + r.name + ".csv");
+    for (const std::string& w : bound_warnings(c.config, c.tuned)) std::printf("            warning: %s\n", w.c_str());
   }
-  const SimResult& pi = runs[0].result;
-  const SimResult& mpc = runs[1].result;
-  const SimResult& mpc3 = runs[2].result;
 
-  std::printf("\nTable 1: cumulative absolute tracking error over the move (sum over every period)\n");
-  std::printf("%-6s %-4s | %9s %9s %9s | %9s %9s | %s\n", "axis", "unit", "PI", "MPC tuned", "MPC N=3", "paper PI",
-              "paper MPC", "MPC/PI");
-  bool beats = true;
+  std::printf("\nTable 1: cumulative absolute tracking error over the paper's move (sum over every period, mm / deg;\n"
+              "the move every controller was tuned on, as in the paper)\n");
+  std::printf("%-6s %-4s|", "axis", "unit");
+  for (const CandidateScore& c : all) std::printf(" %8s", c.name.c_str());
+  std::printf(" | %8s %9s\n", "paper PI", "paper MPC");
   for (int i = 0; i < kAxes; ++i) {
-    const double p = pi.axes[i].cumulative_abs_error, m = mpc.axes[i].cumulative_abs_error;
-    beats = beats && m < p;
-    std::printf("%-6s %-4s | %9.2f %9.2f %9.2f | %9.2f %9.2f | %5.2f (paper %.2f)\n", axis_name(i),
-                i < 3 ? "mm" : "deg", p, m, mpc3.axes[i].cumulative_abs_error, kPaperPi[i], kPaperMpc[i], m / p,
-                kPaperMpc[i] / kPaperPi[i]);
+    std::printf("%-6s %-4s|", axis_name(i), i < 3 ? "mm" : "deg");
+    for (const CandidateScore& c : all) std::printf(" %8.2f", c.tuning_move.cumulative[i]);
+    std::printf(" | %8.2f %9.2f\n", kPaperPi[i], kPaperMpc[i]);
   }
-  std::printf("(rotation axes: the paper's alpha, beta, gamma; MPC N = %d for translation, %d for rotation as tuned)\n",
-              tuned.table.axis[0].row.horizon, tuned.table.axis[3].row.horizon);
-  std::printf("\nMPC beats PI on every axis: %s\n", beats ? "yes" : "NO");
-  std::printf("peak error (mm / deg): ");
+  std::printf("final error at the end of the run (1 s after the move; um / mdeg, the largest of the three axes):\n");
+  std::printf("%-11s|", "");
+  for (const CandidateScore& c : all) {
+    double t = 0, r = 0;
+    for (int i = 0; i < 3; ++i) t = std::max(t, c.tuning_move.final_error[i] * 1e3);
+    for (int i = 3; i < 6; ++i) r = std::max(r, c.tuning_move.final_error[i] * 1e3);
+    char cell[24];
+    std::snprintf(cell, sizeof cell, "%.0f/%.0f", t, r);
+    std::printf(" %8s", cell);
+  }
+  std::printf("\n");
+
+  const CandidateScore& pi = all[0];
+  const CandidateScore& mpc = all[2];
+  std::printf("MPC/PI per axis:");
   for (int i = 0; i < kAxes; ++i)
-    std::printf("%s PI %.2f MPC %.2f%s", axis_name(i), pi.axes[i].peak_error, mpc.axes[i].peak_error,
-                i < 5 ? ", " : "\n");
+    std::printf(" %s %.2f (paper %.2f)%s", axis_name(i), mpc.tuning_move.cumulative[i] / pi.tuning_move.cumulative[i],
+                kPaperMpc[i] / kPaperPi[i], i < 5 ? "," : "\n");
 
-  std::ofstream(o.out + "/table1.json") << nlohmann::json{{"pi", cumulative(pi)}, {"mpc", cumulative(mpc)}}.dump(2)
-                                        << "\n";
-  nlohmann::json paper_pi, paper_mpc;
-  for (int i = 0; i < kAxes; ++i) {
-    paper_pi[axis_name(i)] = kPaperPi[i];
-    paper_mpc[axis_name(i)] = kPaperMpc[i];
+  std::printf("\nHeld-out moves (%s; none was tuned on): cumulative error, translation mm / rotation deg\n"
+              "(sums of the three axes)\n",
+              o.scoring.c_str());
+  print_heading(all, "move");
+  const VariantScore* nominal[16] = {};
+  for (size_t k = 0; k < all.size(); ++k) nominal[k] = &all[k].variants[0];
+  for (size_t m = 0; m < scoring.moves.size(); ++m) {
+    std::printf("%-20s", scoring.moves[m].name.c_str());
+    for (size_t k = 0; k < all.size(); ++k) {
+      const CaseScore& c = nominal[k]->cases[m];
+      print_pair(c.cumulative[0] + c.cumulative[1] + c.cumulative[2], c.cumulative[3] + c.cumulative[4] + c.cumulative[5],
+                 !c.ok);
+    }
+    std::printf("\n");
   }
-  std::ofstream(o.out + "/summary.json") << nlohmann::json{{"units", "mm (x, y, z), deg (roll, pitch, yaw)"},
-                                                           {"pi", summary_json(base, pi)},
-                                                           {"mpc", summary_json(base, mpc)},
-                                                           {"mpc_n3", summary_json(base, mpc3)},
-                                                           {"paper", {{"pi", paper_pi}, {"mpc", paper_mpc}}}}
-                                                .dump(2)
-                                         << "\n";
-  std::printf("\nwrote %s/{table1.json,summary.json,pi.csv,mpc.csv,mpc_n3.csv,gain_table.bin,report.json}\n",
-              o.out.c_str());
+  std::printf("%-20s", "sum");
+  for (size_t k = 0; k < all.size(); ++k) print_pair(nominal[k]->cumulative_sum(0), nominal[k]->cumulative_sum(3));
+  std::printf("\n%-20s", "final, um/mdeg (max)");
+  for (size_t k = 0; k < all.size(); ++k) {
+    char cell[32];
+    std::snprintf(cell, sizeof cell, "%.1f/%.2f", nominal[k]->final_max(0) * 1e3, nominal[k]->final_max(3) * 1e3);
+    std::printf(" %13s", cell);
+  }
+  std::printf("\n");
+
+  std::printf("\nRobustness: the held-out moves on plants the gains were not tuned on; cumulative error summed over\n"
+              "the moves (mm / deg), then the largest final error (um / mdeg); '!' = not bounded (a run failed, did\n"
+              "not settle within 1 mm / 0.1 deg, or left its reference by 20 mm / 2 deg)\n");
+  print_heading(all, "plant");
+  bool all_bounded = true;
+  for (size_t v = 0; v < all[0].variants.size(); ++v) {
+    std::printf("%-20s", all[0].variants[v].plant.c_str());
+    for (const CandidateScore& c : all) {
+      print_pair(c.variants[v].cumulative_sum(0), c.variants[v].cumulative_sum(3), !c.variants[v].bounded);
+      all_bounded = all_bounded && c.variants[v].bounded;
+    }
+    std::printf("\n%-20s", "");
+    for (const CandidateScore& c : all) {
+      char cell[32];
+      std::snprintf(cell, sizeof cell, "%.0f/%.1f", c.variants[v].final_max(0) * 1e3, c.variants[v].final_max(3) * 1e3);
+      std::printf(" %13s", cell);
+    }
+    std::printf("\n");
+  }
+  std::printf("every controller bounded on every plant: %s\n", all_bounded ? "yes" : "NO");
+
+  // The paper's PI and MPC as time series (the plots), and the tables as JSON.
+  for (const CandidateScore* c : {&pi, &mpc}) {
+    const Scenario s = apply_tuning(base, c->config, c->tuned);
+    const SimResult r = run_closed_loop(s, controller_settings(s, &c->tuned.table), true);
+    write_samples_csv(r, o.out + "/" + (c == &pi ? "pi" : "mpc") + ".csv");
+  }
+  write_binary(o.out + "/gain_table.bin", serialize(mpc.tuned.table));
+  std::ofstream(o.out + "/report.json") << tune_report(mpc.config, mpc.tuned).dump(2) << "\n";
+  nlohmann::json table1, comparison = nlohmann::json::array();
+  for (const CandidateScore& c : all) {
+    table1[c.name] = per_axis(c.tuning_move.cumulative);
+    nlohmann::json variants = nlohmann::json::array();
+    for (const VariantScore& v : c.variants) {
+      nlohmann::json cases = nlohmann::json::array();
+      for (const CaseScore& cs : v.cases) cases.push_back(case_json(cs));
+      variants.push_back({{"plant", v.plant}, {"bounded", v.bounded}, {"cases", cases}});
+    }
+    comparison.push_back({{"name", c.name},
+                          {"what", c.what},
+                          {"tuning", tune_report(c.config, c.tuned)},
+                          {"tuning_move", case_json(c.tuning_move)},
+                          {"plants", variants}});
+  }
+  table1["paper PI"] = per_axis(kPaperPi);
+  table1["paper MPC"] = per_axis(kPaperMpc);
+  std::ofstream(o.out + "/table1.json") << table1.dump(2) << "\n";
+  std::ofstream(o.out + "/comparison.json") << comparison.dump(1) << "\n";
+  std::printf("\nwrote %s/{table1.json,comparison.json,pi.csv,mpc.csv,gain_table.bin,report.json}\n", o.out.c_str());
+  bool beats = true;
+  for (int i = 0; i < kAxes; ++i) beats = beats && mpc.tuning_move.cumulative[i] < pi.tuning_move.cumulative[i];
+  std::printf("MPC beats PI on every axis of the paper's move: %s\n", beats ? "yes" : "NO");
+  // Robustness is reported, not yet a condition of the exit code: the tuned gains' margins are work in
+  // progress (issue 11; the '!' cells above are measured, not hidden).
   return beats ? 0 : 1;
 }
 

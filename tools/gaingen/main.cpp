@@ -99,6 +99,7 @@ int main(int argc, char** argv) {
       }
     });
     if (bar) std::fprintf(stderr, "\n");
+    for (const std::string& w : bound_warnings(config, result)) std::cerr << "sixdof-gaingen: warning: " << w << "\n";
     const std::vector<uint8_t> bytes = serialize(result.table);
     write_binary(out_dir + "/gain_table.bin", bytes);
     // The command as given, so the header says how to make it again.

@@ -1,6 +1,7 @@
 #include "tools/gaingen/tune.hpp"
 
 #include <cctype>
+#include <cstdio>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -58,19 +59,21 @@ MpcWeights initial_weights(const TuneConfig& c) {
 
 ade::Bounds tuning_bounds(const TuneConfig& c) {
   ade::Bounds bounds;
-  for (size_t i = 0; i < 5; ++i) {
-    bounds.lower.push_back(std::log10(c.lower[i]));
-    bounds.upper.push_back(std::log10(c.upper[i]));
+  auto add = [&](double lower, double upper) {
+    bounds.lower.push_back(std::log10(lower));
+    bounds.upper.push_back(std::log10(upper));
     bounds.integer.push_back(false);
+  };
+  if (c.controller == ControllerKind::Pi) {
+    add(c.kp_lower, c.kp_upper);
+    add(c.ki_lower, c.ki_upper);
+    return bounds;
   }
+  for (size_t i = 0; i < 5; ++i) add(c.lower[i], c.upper[i]);
   bounds.lower.push_back(c.horizon_min);
   bounds.upper.push_back(c.horizon_max);
   bounds.integer.push_back(true);
-  if (c.law == MpcLaw::OffsetFree) {
-    bounds.lower.push_back(std::log10(c.i_lower));
-    bounds.upper.push_back(std::log10(c.i_upper));
-    bounds.integer.push_back(false);
-  }
+  if (c.law == MpcLaw::OffsetFree) add(c.i_lower, c.i_upper);
   return bounds;
 }
 
@@ -116,7 +119,7 @@ TuneConfig load_tune_config(const std::string& path) {
   const toml::node* bn = t.get("bounds");
   if (bn == nullptr || !bn->is_table()) r.fail("[tuning.bounds]", "missing table");
   const toml::table& bounds = *bn->as_table();
-  r.only_keys(bounds, "[tuning.bounds]", {"P1", "P2", "Q1", "Q2", "R", "N", "I"});
+  r.only_keys(bounds, "[tuning.bounds]", {"P1", "P2", "Q1", "Q2", "R", "N", "I", "kp", "ki"});
   auto weight_range = [&](const char* name, double* lower, double* upper) {
     const std::string key = std::string("[tuning.bounds] ") + name;
     const auto range = r.numbers<2>(bounds.get(name), key);
@@ -130,13 +133,14 @@ TuneConfig load_tune_config(const std::string& path) {
     r.fail("[tuning.bounds] N", "must be integers [low, high] within 1.." + std::to_string(kMpcMaxHorizon));
   c.horizon_min = int(n[0]);
   c.horizon_max = int(n[1]);
-  if (c.law == MpcLaw::OffsetFree) {
-    if (bounds.get("I") == nullptr) r.fail("[tuning.bounds] I", "missing: the offset-free law tunes its integral weight");
-    weight_range("I", &c.i_lower, &c.i_upper);
-    if (c.horizon_min < 2) r.fail("[tuning.bounds] N", "must start at 2 or more for the offset-free law");
-  } else if (bounds.get("I") != nullptr) {
-    r.fail("[tuning.bounds] I", "only the offset-free law has an integral weight (law = \"offset_free\")");
-  }
+  // I: the offset-free law's; kp, ki: the PI baseline's (the demo's comparison tunes it from this file).
+  if (c.law == MpcLaw::OffsetFree && bounds.get("I") == nullptr)
+    r.fail("[tuning.bounds] I", "missing: the offset-free law tunes its integral weight");
+  if (bounds.get("I") != nullptr) weight_range("I", &c.i_lower, &c.i_upper);
+  if (c.law == MpcLaw::OffsetFree && c.horizon_min < 2)
+    r.fail("[tuning.bounds] N", "must start at 2 or more for the offset-free law");
+  if (bounds.get("kp") != nullptr) weight_range("kp", &c.kp_lower, &c.kp_upper);
+  if (bounds.get("ki") != nullptr) weight_range("ki", &c.ki_lower, &c.ki_upper);
   if (const toml::node* ln = t.get("loss")) {
     if (!ln->is_table()) r.fail("[tuning.loss]", "must be a table");
     const toml::table& loss = *ln->as_table();
@@ -152,16 +156,56 @@ TuneConfig load_tune_config(const std::string& path) {
   return c;
 }
 
+GainTable without_look_ahead(GainTable table) {
+  for (AxisGains& a : table.axis) {
+    MpcGainRow<float>& row = a.row;
+    for (int k = 1; k <= row.horizon; ++k) {
+      for (int j = 0; j < 2; ++j) {
+        row.kr[j] += row.kr[2 * k + j];
+        row.kr[2 * k + j] = 0;
+      }
+    }
+  }
+  return table;
+}
+
+namespace {
+
+/// The table of MPC weights `all` as the config runs it; false when a weight set has no rows.
+bool mpc_table(const TuneConfig& c, const std::array<MpcWeights, 6>& all, const std::array<double, 6>& costs,
+               GainTable* table) {
+  try {
+    *table = make_gain_table(c.scenario.ts, all, costs);
+  } catch (const std::invalid_argument&) {
+    return false;
+  }
+  if (!c.look_ahead) *table = without_look_ahead(*table);
+  return true;
+}
+
+PiGains<double> decode_pi(const TuneConfig& c, const std::vector<double>& x) {
+  return {std::pow(10.0, x[0]), std::pow(10.0, x[1]), c.feed_forward ? 1.0 : 0.0};
+}
+
+/// The simulated loss of `axes` (eq. 14 without the N² term) with the PI gains `pi`.
+double pi_group_loss(const TuneConfig& c, const std::array<PiGains<double>, 6>& pi, const std::vector<int>& axes) {
+  Scenario s = c.scenario;
+  for (int i = 0; i < kAxes; ++i) s.pi[i] = pi[size_t(i)];
+  const SimResult r = run_closed_loop(s, controller_settings(s, nullptr), false, c.loss);
+  if (!r.ok) return std::numeric_limits<double>::infinity();
+  double loss = 0;
+  for (int a : axes) loss += r.loss[a];
+  return std::isfinite(loss) ? loss : std::numeric_limits<double>::infinity();
+}
+
+}  // namespace
+
 double group_loss(const TuneConfig& c, const std::array<MpcWeights, 6>& base, const std::vector<int>& axes,
                   const MpcWeights& w) {
   std::array<MpcWeights, 6> all = base;
   for (int a : axes) all[size_t(a)] = with_model(c, w);
   GainTable table;
-  try {
-    table = make_gain_table(c.scenario.ts, all, {});
-  } catch (const std::invalid_argument&) {
-    return std::numeric_limits<double>::infinity();
-  }
+  if (!mpc_table(c, all, {}, &table)) return std::numeric_limits<double>::infinity();
   const SimResult r = run_closed_loop(c.scenario, controller_settings(c.scenario, &table), false, c.loss);
   if (!r.ok) return std::numeric_limits<double>::infinity();
   double loss = c.loss.horizon * double(w.horizon) * double(w.horizon);
@@ -169,8 +213,20 @@ double group_loss(const TuneConfig& c, const std::array<MpcWeights, 6>& base, co
   return std::isfinite(loss) ? loss : std::numeric_limits<double>::infinity();
 }
 
-TuneResult tune(const TuneConfig& c, const std::function<void(const std::string&, const ade::Generation&)>& progress) {
+Scenario apply_tuning(Scenario s, const TuneConfig& c, const TuneResult& r) {
+  s.controller = c.controller;
+  s.law = c.scenario.law;
+  if (c.controller == ControllerKind::Pi) {
+    for (int i = 0; i < kAxes; ++i) s.pi[i] = r.pi[i];
+  }
+  return s;
+}
+
+TuneResult tune(const TuneConfig& config,
+                const std::function<void(const std::string&, const ade::Generation&)>& progress) {
   const auto t0 = std::chrono::steady_clock::now();
+  TuneConfig c = config;
+  c.scenario.controller = c.controller;
   std::vector<std::pair<std::string, std::vector<int>>> groups;
   if (c.groups == GainGroups::TranslationRotation) {
     groups = {{"translation", {0, 1, 2}}, {"rotation", {3, 4, 5}}};
@@ -181,6 +237,11 @@ TuneResult tune(const TuneConfig& c, const std::function<void(const std::string&
   const ade::Bounds bounds = tuning_bounds(c);
   std::array<MpcWeights, 6> weights;
   weights.fill(with_model(c, initial_weights(c)));
+  std::array<PiGains<double>, 6> pi;
+  std::vector<double> middle;
+  for (size_t i = 0; i < bounds.lower.size(); ++i) middle.push_back(0.5 * (bounds.lower[i] + bounds.upper[i]));
+  pi.fill(decode_pi(c, middle));
+  const bool is_pi = c.controller == ControllerKind::Pi;
   TuneResult out;
   // Groups are tuned in turn; each sees the groups before it at their optimum.
   for (const auto& [name, axes] : groups) {
@@ -188,30 +249,67 @@ TuneResult tune(const TuneConfig& c, const std::function<void(const std::string&
     g.name = name;
     g.axes = axes;
     const std::array<MpcWeights, 6> base = weights;
+    const std::array<PiGains<double>, 6> base_pi = pi;
     const std::vector<int> group_axes = axes;
     g.ade = ade::minimize(
-        [&](const std::vector<double>& x) { return group_loss(c, base, group_axes, decode_parameters(x)); }, bounds,
-        c.ade,
+        [&](const std::vector<double>& x) {
+          if (!is_pi) return group_loss(c, base, group_axes, decode_parameters(x));
+          std::array<PiGains<double>, 6> all = base_pi;
+          for (int a : group_axes) all[size_t(a)] = decode_pi(c, x);
+          return pi_group_loss(c, all, group_axes);
+        },
+        bounds, c.ade,
         [&](const ade::Generation& gen) {
           if (progress) progress(name, gen);
         });
-    g.weights = with_model(c, decode_parameters(g.ade.best));
+    if (is_pi) {
+      g.pi = decode_pi(c, g.ade.best);
+      for (int a : axes) pi[size_t(a)] = g.pi;
+    } else {
+      g.weights = with_model(c, decode_parameters(g.ade.best));
+      for (int a : axes) weights[size_t(a)] = g.weights;
+    }
     g.loss = g.ade.best_loss;
-    for (int a : axes) weights[size_t(a)] = g.weights;
     out.groups.push_back(g);
   }
   std::array<double, 6> costs{};
   for (const GroupResult& g : out.groups) {
     for (int a : g.axes) costs[size_t(a)] = g.loss;
   }
-  out.table = make_gain_table(c.scenario.ts, weights, costs);
+  if (!mpc_table(c, weights, costs, &out.table))
+    throw std::invalid_argument("the tuned MPC weights give no gain rows");
+  for (int i = 0; i < kAxes; ++i) out.pi[i] = pi[size_t(i)];
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+std::vector<std::string> bound_warnings(const TuneConfig& c, const TuneResult& r) {
+  const ade::Bounds b = tuning_bounds(c);
+  std::vector<const char*> names = {"kp", "ki"};
+  if (c.controller == ControllerKind::Mpc) names = {"P1", "P2", "Q1", "Q2", "R", "N", "I"};
+  std::vector<std::string> out;
+  for (const GroupResult& g : r.groups) {
+    for (size_t i = 0; i < b.lower.size() && i < g.ade.best.size(); ++i) {
+      const double width = b.upper[i] - b.lower[i], x = g.ade.best[i];
+      if (!(width > 0)) continue;
+      const bool integer = b.integer.size() > i && b.integer[i];
+      const bool low = integer ? x <= b.lower[i] : x - b.lower[i] <= 0.01 * width;
+      const bool high = integer ? x >= b.upper[i] : b.upper[i] - x <= 0.01 * width;
+      if (!low && !high) continue;
+      const double edge = integer ? (low ? b.lower[i] : b.upper[i]) : std::pow(10.0, low ? b.lower[i] : b.upper[i]);
+      char text[160];
+      std::snprintf(text, sizeof text, "%s: %s at its %s bound %.3g (widen [tuning.bounds] %s)", g.name.c_str(),
+                    names[i], low ? "lower" : "upper", edge, names[i]);
+      out.push_back(text);
+    }
+  }
   return out;
 }
 
 nlohmann::json tune_report(const TuneConfig& c, const TuneResult& r) {
   // Loss breakdown at the optimum: each axis's Σ terms and each group's N² term.
-  const SimResult sim = run_closed_loop(c.scenario, controller_settings(c.scenario, &r.table), false, c.loss);
+  const Scenario tuned = apply_tuning(c.scenario, c, r);
+  const SimResult sim = run_closed_loop(tuned, controller_settings(tuned, &r.table), false, c.loss);
   nlohmann::json groups = nlohmann::json::array();
   for (const GroupResult& g : r.groups) {
     nlohmann::json history = nlohmann::json::array();
@@ -219,24 +317,33 @@ nlohmann::json tune_report(const TuneConfig& c, const TuneResult& r) {
       history.push_back({{"generation", h.index}, {"best_loss", h.best_loss}, {"evaluations", h.evaluations}});
     nlohmann::json breakdown;
     for (int a : g.axes) breakdown[axis_name(a)] = sim.loss[a];
-    breakdown["horizon"] = c.loss.horizon * g.weights.horizon * g.weights.horizon;
+    const bool is_pi = c.controller == ControllerKind::Pi;
+    if (!is_pi) breakdown["horizon"] = c.loss.horizon * g.weights.horizon * g.weights.horizon;
     double total = 0;
     for (const auto& [key, value] : breakdown.items()) total += value.get<double>();
-    groups.push_back({{"group", g.name},
-                      {"P", {g.weights.p[0], g.weights.p[1]}},
-                      {"Q", {g.weights.q[0], g.weights.q[1]}},
-                      {"R", g.weights.r},
-                      {"I", g.weights.i},
-                      {"tau", g.weights.tau},
-                      {"N", g.weights.horizon},
-                      {"loss", total},          // eq. 14 with the final table (all groups tuned)
-                      {"tuning_loss", g.loss},  // while this group was tuned (later groups at their start)
-                      {"loss_breakdown", breakdown},
-                      {"evaluations", g.ade.evaluations},
-                      {"convergence", history}});
+    nlohmann::json group = {{"group", g.name},
+                            {"loss", total},          // eq. 14 with the final table (all groups tuned)
+                            {"tuning_loss", g.loss},  // while this group was tuned (later groups at their start)
+                            {"loss_breakdown", breakdown},
+                            {"evaluations", g.ade.evaluations},
+                            {"convergence", history}};
+    if (is_pi) {
+      group.update({{"kp", g.pi.kp}, {"ki", g.pi.ki}, {"kv", g.pi.kv}});
+    } else {
+      group.update({{"P", {g.weights.p[0], g.weights.p[1]}},
+                    {"Q", {g.weights.q[0], g.weights.q[1]}},
+                    {"R", g.weights.r},
+                    {"I", g.weights.i},
+                    {"tau", g.weights.tau},
+                    {"N", g.weights.horizon}});
+    }
+    groups.push_back(group);
   }
   return {{"config", c.source},
           {"scenario", c.scenario.source},
+          {"controller", c.controller == ControllerKind::Pi ? (c.feed_forward ? "pi_feed_forward" : "pi") : "mpc"},
+          {"look_ahead", c.look_ahead},
+          {"bound_warnings", bound_warnings(c, r)},
           {"law", to_string(c.law)},
           {"strategy", ade::to_string(c.ade.strategy)},
           {"seed", c.ade.seed},

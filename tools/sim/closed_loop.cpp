@@ -44,17 +44,19 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
   Vector6<float> from = g.home.cast<float>();
   double t_next = 0;
   for (const Move& m : sc.moves) {
-    Trajectory<float> tr;
-    const PlanError e = tr.plan(from, m.target.cast<float>(), limits, sc.profile);
+    Trajectory<float> tr;  // a streamed circle: none (a hold of each set-point)
+    const PlanError e = m.circle.radius > 0 ? tr.plan(from, from, limits, m.profile)
+                                            : tr.plan(from, m.target.cast<float>(), limits, m.profile);
     if (e != PlanError::None) {
       res.ok = false;
       res.failure = std::string("planning failed: ") + to_string(e);
       return res;
     }
+    const double duration = m.circle.radius > 0 ? m.circle.duration() : double(tr.duration());
     starts.push_back(t_next);
-    ends.push_back(t_next + double(tr.duration()));
+    ends.push_back(t_next + duration);
     plans.push_back(tr);
-    t_next += double(tr.duration()) + m.hold;
+    t_next += duration + m.hold;
     from = m.target.cast<float>();
   }
   const double t_end = t_next + sc.settle;
@@ -71,8 +73,16 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
       ctl.follow(plans[next_move], float(starts[next_move]));
       ++next_move;
     }
+    if (next_move > 0) {  // a streamed circle: this period's set-point, then its start pose held
+      const Move& m = sc.moves[next_move - 1];
+      if (m.circle.radius > 0)
+        ctl.hold(t < ends[next_move - 1] - 1e-9 ? m.circle.at(m.target, t - starts[next_move - 1]).cast<float>()
+                                                : m.target.cast<float>());
+    }
     const sim::LegMeasurement meas = plant.measure();
-    const CycleResult<float> r = ctl.step(settings, meas.position.cast<float>(), meas.velocity.cast<float>(), float(t));
+    const Vector6<double> measured_length = meas.position + sc.leg_offset;
+    const CycleResult<float> r =
+        ctl.step(settings, measured_length.cast<float>(), meas.velocity.cast<float>(), float(t));
     if (r.status != CycleStatus::Ok) {
       res.ok = false;
       res.failure = std::string("control cycle failed at t = ") + std::to_string(t) + " s: " + to_string(r.status);

@@ -1,5 +1,6 @@
 #include "tools/sim/scenario.hpp"
 
+#include <cmath>
 #include <fstream>
 #include <iterator>
 
@@ -7,6 +8,15 @@
 #include "tools/plant/plant_config.hpp"
 
 namespace sixdof {
+
+Vector6<double> StreamedCircle::at(const Vector6<double>& start, double t) const {
+  const double phase = 2 * M_PI * frequency * std::min(t, duration());
+  Vector6<double> p = start;
+  p(0) += radius * (std::cos(phase) - 1);
+  p(1) += radius * std::sin(phase);
+  return p;
+}
+
 GainTable load_gain_table(const std::string& path) {
   std::ifstream f(path, std::ios::binary);
   if (!f) throw ConfigError(path + ": cannot open gain table");
@@ -56,13 +66,20 @@ Scenario load_scenario(const std::string& path) {
   if (!(s.settle >= 0)) r.fail("[scenario] settle", "must not be negative");
 
   const toml::table& pi = r.table("pi", s.controller == ControllerKind::Pi);
-  r.only_keys(pi, "[pi]", {"kp", "ki"});
+  r.only_keys(pi, "[pi]", {"kp", "ki", "kv"});
   if (pi.get("kp") || pi.get("ki")) {
     const auto kp = r.numbers<6>(pi.get("kp"), "[pi] kp");
     const auto ki = r.numbers<6>(pi.get("ki"), "[pi] ki");
     for (size_t i = 0; i < 6; ++i) {
       if (!(kp[i] > 0) || ki[i] < 0) r.fail("[pi]", "kp must be positive and ki not negative");
       s.pi[i] = {kp[i], ki[i]};
+    }
+  }
+  if (pi.get("kv")) {
+    const auto kv = r.numbers<6>(pi.get("kv"), "[pi] kv");
+    for (size_t i = 0; i < 6; ++i) {
+      if (!(kv[i] >= 0 && kv[i] <= 2)) r.fail("[pi] kv", "must be from 0 (no feed-forward) to 2");
+      s.pi[i].kv = kv[i];
     }
   }
 
@@ -73,9 +90,29 @@ Scenario load_scenario(const std::string& path) {
   for (const toml::node& n : *moves->as_array()) {
     const toml::table& m = *n.as_table();
     const std::string where = "[[move]] " + std::to_string(++index);
-    r.only_keys(m, where, {"offset", "target", "hold"});
+    r.only_keys(m, where, {"name", "offset", "target", "hold", "profile", "circle"});
     Move move;
-    if (m.get("offset") && !m.get("target")) {
+    move.name = m.get("name") ? r.text(m, "move", "name") : "move " + std::to_string(index);
+    move.profile = s.profile;
+    if (m.get("profile"))
+      move.profile = r.text(m, "move", "profile", {"trapezoid", "scurve"}) == "scurve" ? ProfileShape::SCurve
+                                                                                     : ProfileShape::Trapezoidal;
+    if (m.get("circle")) {
+      // [radius m, frequency Hz, turns]: from the pose the previous move ended at (home for the first).
+      const auto c = r.numbers<3>(m.get("circle"), where + " circle");
+      if (m.get("offset") || m.get("target") || m.get("profile"))
+        r.fail(where, "a circle streams from the pose the move starts at: no offset, target or profile");
+      if (!(c[0] > 0 && c[0] <= 0.1) || !(c[1] > 0 && c[1] <= 10) || c[2] != std::round(c[2]) || c[2] < 1 ||
+          c[2] > 100)
+        r.fail(where + " circle", "must be [radius 0..0.1 m, frequency 0..10 Hz, turns 1..100 (whole)]");
+      move.circle = {c[0], c[1], int(c[2])};
+      move.target = s.moves.empty() ? s.platform.geometry.home : s.moves.back().target;
+      for (int q = 0; q < 64; ++q) {
+        if (!inverse_kinematics(s.platform.geometry, move.circle.at(move.target, move.circle.duration() * q / 64))
+                 .reachable())
+          r.fail(where + " circle", "leaves the reachable workspace");
+      }
+    } else if (m.get("offset") && !m.get("target")) {
       move.target = s.platform.geometry.home +
                     Eigen::Map<const Vector6<double>>(r.numbers<6>(m.get("offset"), where + " offset").data());
     } else if (m.get("target") && !m.get("offset")) {
@@ -101,7 +138,7 @@ ControllerSettings<float> controller_settings(const Scenario& s, const GainTable
   c.max_leg_velocity = float(s.platform.motion.leg_velocity);
   for (int i = 0; i < kAxes; ++i) {
     c.limits[i] = {float(s.platform.motion.velocity[size_t(i)]), float(s.platform.motion.acceleration[size_t(i)])};
-    c.pi[i] = {float(s.pi[i].kp), float(s.pi[i].ki)};
+    c.pi[i] = {float(s.pi[i].kp), float(s.pi[i].ki), float(s.pi[i].kv)};
     if (gains != nullptr) c.mpc[i] = gains->axis[i].row;
   }
   return c;

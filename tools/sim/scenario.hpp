@@ -13,9 +13,25 @@
 
 namespace sixdof {
 
+/// A circle streamed set-point by set-point, as sixdof-ctl stream sends one: every control period the
+/// controller holds the next point (no plan, no reference velocity: what the firmware's stream does).
+/// In the x–y plane, starting and ending (after whole turns) at the pose the move starts from, the
+/// centre `radius` back along x.
+struct StreamedCircle {
+  double radius = 0;     ///< m; 0: not a circle
+  double frequency = 0;  ///< Hz
+  int turns = 0;
+  double duration() const { return double(turns) / frequency; }
+  /// The set-point `t` s after the start.
+  Vector6<double> at(const Vector6<double>& start, double t) const;
+};
+
 struct Move {
+  std::string name;        ///< for reports; default "move N"
   Vector6<double> target;  ///< absolute pose, m and rad
   double hold = 0;         ///< s after the move ends before the next starts
+  ProfileShape profile = ProfileShape::Trapezoidal;  ///< default: the scenario's
+  StreamedCircle circle;   ///< radius > 0: a streamed circle instead of a planned move (target = its start)
 };
 
 struct Scenario {
@@ -32,6 +48,9 @@ struct Scenario {
   PiGains<double> pi[kAxes] = {};
   double settle = 1.0;  ///< s simulated after the last move
   std::vector<Move> moves;
+  /// Calibration error (not in TOML; the robustness study sets it): added to every measured leg length,
+  /// so the controller's kinematics see legs this much longer than they are, m.
+  Vector6<double> leg_offset = Vector6<double>::Zero();
 };
 
 /// Reads a scenario; relative paths inside it are relative to its folder. Throws ConfigError.
