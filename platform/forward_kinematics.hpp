@@ -92,6 +92,14 @@ bool serves(const NewtonStep<S>* step, const Vector6<S>& pose) {
   return step != nullptr && step->valid && (pose - step->at).cwiseAbs().maxCoeff() <= kNewtonReuse<S>;
 }
 
+/// An iterate outside the plausible region of FkOptions (max_angle, max_offset from the guess): no
+/// platform pose.
+template <class S>
+bool implausible(const Vector6<S>& pose, const Vector6<S>& guess, const FkOptions<S>& options) {
+  return euler_of(pose).cwiseAbs().maxCoeff() > options.max_angle ||
+         (position_of(pose) - position_of(guess)).cwiseAbs().maxCoeff() > options.max_offset;
+}
+
 template <class S>
 FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6<S>>& measured,
                                const non_deduced_t<Vector6<S>>& guess, const FkOptions<S>& options = FkOptions<S>(),
@@ -145,8 +153,7 @@ FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6
     S share = S(1);
     for (int halvings = 0;; ++halvings) {
       const Vector6<S> trial = r.pose - share * correction;
-      const bool wild = euler_of(trial).cwiseAbs().maxCoeff() > options.max_angle ||
-                        (position_of(trial) - position_of(guess)).cwiseAbs().maxCoeff() > options.max_offset;
+      const bool wild = implausible(trial, guess, options);
       if (!wild) {
         legs.set(g, trial);
         const Vector6<S> trial_error = legs.lengths - measured;
@@ -162,8 +169,7 @@ FkResult<S> forward_kinematics(const Geometry<S>& g, const non_deduced_t<Vector6
         // No halving helped (the residual at the float's floor, say): the full step, as plain Newton takes
         // it, unless it leaves the region.
         const Vector6<S> full = r.pose - correction;
-        if (options.max_backtracks == 0 || euler_of(full).cwiseAbs().maxCoeff() > options.max_angle ||
-            (position_of(full) - position_of(guess)).cwiseAbs().maxCoeff() > options.max_offset) {
+        if (options.max_backtracks == 0 || implausible(full, guess, options)) {
           r.pose = wild ? trial : full;
           r.reason = FkReason::Diverged;
           return r;

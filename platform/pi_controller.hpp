@@ -1,9 +1,10 @@
 // The PI baseline of the paper: per axis, a velocity set-point from the position
 // error, Vr = Kp·e + Ki·∫e dt (+ Kv·ṙ: the reference velocity fed forward, a
-// baseline that uses the information the MPC's reference window carries), under the same limits as the MPC (the set-point's
-// magnitude, and its change per period as the acceleration limit). Anti-windup
-// by conditional integration: the integral does not grow while the output is
-// clipped by a limit in the direction the error pushes it.
+// baseline that uses the information the MPC's reference window carries), under
+// the same limits as the MPC (the set-point's magnitude, and its change per period
+// as the acceleration limit). Anti-windup by conditional integration: the integral
+// does not grow while the output is clipped by a limit in the direction the error
+// pushes it.
 #pragma once
 
 #include "platform/velocity_command.hpp"

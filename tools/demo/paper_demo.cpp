@@ -125,23 +125,21 @@ int run_paper_demo(const PaperDemoOptions& o) {
               "(sums of the three axes)\n",
               o.scoring.c_str());
   print_heading(all, "move");
-  const VariantScore* nominal[16] = {};
-  for (size_t k = 0; k < all.size(); ++k) nominal[k] = &all[k].variants[0];
   for (size_t m = 0; m < scoring.moves.size(); ++m) {
     std::printf("%-20s", scoring.moves[m].name.c_str());
-    for (size_t k = 0; k < all.size(); ++k) {
-      const CaseScore& c = nominal[k]->cases[m];
+    for (const CandidateScore& cand : all) {
+      const CaseScore& c = cand.variants[0].cases[m];
       print_pair(c.cumulative[0] + c.cumulative[1] + c.cumulative[2], c.cumulative[3] + c.cumulative[4] + c.cumulative[5],
                  !c.ok);
     }
     std::printf("\n");
   }
   std::printf("%-20s", "sum");
-  for (size_t k = 0; k < all.size(); ++k) print_pair(nominal[k]->cumulative_sum(0), nominal[k]->cumulative_sum(3));
+  for (const CandidateScore& c : all) print_pair(c.variants[0].cumulative_sum(0), c.variants[0].cumulative_sum(3));
   std::printf("\n%-20s", "final, um/mdeg (max)");
-  for (size_t k = 0; k < all.size(); ++k) {
+  for (const CandidateScore& c : all) {
     char cell[32];
-    std::snprintf(cell, sizeof cell, "%.1f/%.2f", nominal[k]->final_max(0) * 1e3, nominal[k]->final_max(3) * 1e3);
+    std::snprintf(cell, sizeof cell, "%.1f/%.2f", c.variants[0].final_max(0) * 1e3, c.variants[0].final_max(3) * 1e3);
     std::printf(" %13s", cell);
   }
   std::printf("\n");

@@ -73,11 +73,14 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
       ctl.follow(plans[next_move], float(starts[next_move]));
       ++next_move;
     }
-    if (next_move > 0) {  // a streamed circle: this period's set-point, then its start pose held
+    if (next_move > 0 && sc.moves[next_move - 1].circle.radius > 0) {
+      // A streamed circle: this period's set-point; in the first period past its end, its start pose.
       const Move& m = sc.moves[next_move - 1];
-      if (m.circle.radius > 0)
-        ctl.hold(t < ends[next_move - 1] - 1e-9 ? m.circle.at(m.target, t - starts[next_move - 1]).cast<float>()
-                                                : m.target.cast<float>());
+      const double end = ends[next_move - 1];
+      if (t < end - 1e-9)
+        ctl.hold(m.circle.at(m.target, t - starts[next_move - 1]).cast<float>());
+      else if (t - sc.ts < end - 1e-9)
+        ctl.hold(m.target.cast<float>());
     }
     const sim::LegMeasurement meas = plant.measure();
     const Vector6<double> measured_length = meas.position + sc.leg_offset;
