@@ -72,6 +72,7 @@ sixdof_add_cpputest(unit_tools_kin LABEL unit
 sixdof_add_cpputest(unit_tools_gaingen LABEL unit
   SOURCES
     unit/test_mpc_gains.cpp
+    unit/test_loop_margins.cpp
     unit/test_gain_table_io.cpp
     unit/test_scenario.cpp
   LIBS sixdof_gaingen)

@@ -31,7 +31,7 @@ sixdof_warnings(sixdof-sim)
 
 # MPC gain rows, gain tables and the ADE tuner.
 add_library(sixdof_gaingen STATIC gaingen/mpc_gains.cpp gaingen/gain_table_io.cpp gaingen/tune.cpp
-            gaingen/comparison.cpp)
+            gaingen/loop_margins.cpp gaingen/comparison.cpp)
 target_link_libraries(sixdof_gaingen PUBLIC sixdof_closed_loop sixdof_ade)
 target_compile_definitions(sixdof_gaingen PRIVATE SIXDOF_VERSION_MAJOR=${PROJECT_VERSION_MAJOR}
   SIXDOF_VERSION_MINOR=${PROJECT_VERSION_MINOR} SIXDOF_VERSION_PATCH=${PROJECT_VERSION_PATCH})

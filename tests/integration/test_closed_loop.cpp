@@ -9,7 +9,7 @@
 
 #include "firmware/generated/gain_table.hpp"
 #include "firmware/generated/paper/gain_table.hpp"
-#include "tools/gaingen/tune.hpp"
+#include "tools/gaingen/comparison.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -306,4 +306,33 @@ TEST(Comparison, ATunedParameterOnTheEdgeOfItsBoxIsReported) {
   STRCMP_CONTAINS("translation: N at its upper bound 20", w[1].c_str());
   r.groups[0].ade.best = {1.0, 1.0, 1.0, 1.0, -2.0, 5};
   CHECK_EQUAL(0u, bound_warnings(c, r).size());
+}
+
+// Every controller of the demo's comparison, tuned on the nominal plant with the margins the tuning file
+// requires, keeps them and stays bounded on every mismatched plant of the held-out set (VariantScore::
+// bounded). Tuned without them, one more period of delay sends every one of them unstable: the check can
+// fail, and the margins are what it measures.
+TEST(Comparison, TunedWithMarginsEveryControllerStaysBoundedOnEveryMismatchedPlant) {
+  const TuneConfig c = load_tune_config(kRoot + "/tools/scenarios/paper_tuning.toml");
+  const Scenario scoring = load_scenario(kRoot + "/tools/scenarios/paper_heldout.toml");
+  CHECK_TRUE(c.margins.gain >= 2 && c.margins.delay_periods >= 1.5);
+  for (const CandidateScore& cs : compare_controllers(c, scoring)) {
+    for (const GroupResult& g : cs.tuned.groups) {
+      CHECK_TRUE(g.margins.stable);
+      CHECK_TRUE(g.margins.gain >= c.margins.gain * 0.999);
+      CHECK_TRUE(g.margins.delay_periods >= c.margins.delay_periods - 0.125);  // the requirement's grid
+    }
+    CHECK_EQUAL(6u, cs.variants.size());
+    for (const VariantScore& v : cs.variants) {
+      if (!v.bounded) FAIL((cs.name + " is not bounded on " + v.plant).c_str());
+    }
+  }
+  TuneConfig loose = c;
+  loose.margins = {};
+  for (const CandidateScore& cs : compare_controllers(loose, scoring)) {
+    CHECK_TRUE(cs.variants[0].bounded);
+    CHECK_EQUAL("delay +1", cs.variants[4].plant);
+    if (cs.variants[4].bounded) FAIL((cs.name + " without margins is bounded with one more period of delay").c_str());
+    CHECK_TRUE(cs.tuned.groups[0].margins.delay_periods < 1);
+  }
 }

@@ -29,7 +29,7 @@ nlohmann::json per_axis(const double (&v)[kAxes]) {
 
 nlohmann::json case_json(const CaseScore& c) {
   return {{"name", c.name}, {"ok", c.ok}, {"cumulative", per_axis(c.cumulative)}, {"peak", per_axis(c.peak)},
-          {"final_error", per_axis(c.final_error)}};
+          {"final_error", per_axis(c.final_error)}, {"settle_peak", {per_axis(c.settle_peak[0]), per_axis(c.settle_peak[1])}}};
 }
 
 void print_heading(const std::vector<CandidateScore>& all, const char* first) {
@@ -144,9 +144,34 @@ int run_paper_demo(const PaperDemoOptions& o) {
   }
   std::printf("\n");
 
+  std::printf("\nStability margins of the tuned loops on the linear model of the nominal plant (tools/gaingen/"
+              "loop_margins.hpp;\nrequired of every tuning: gain x%.2g, delay +%.2g periods), translation / rotation:\n",
+              tuning.margins.gain, tuning.margins.delay_periods);
+  print_heading(all, "margin");
+  auto print_margins = [&](const char* label, auto field, const char* format) {
+    std::printf("%-20s", label);
+    for (const CandidateScore& c : all) {
+      char cell[40], parts[2][16];
+      for (size_t g = 0; g < 2 && g < c.tuned.groups.size(); ++g) {
+        const double v = field(c.tuned.groups[g].margins);
+        if (std::isfinite(v)) {
+          std::snprintf(parts[g], sizeof parts[g], format, v);
+        } else {
+          std::snprintf(parts[g], sizeof parts[g], "inf");
+        }
+      }
+      std::snprintf(cell, sizeof cell, "%s/%s", parts[0], parts[1]);
+      std::printf(" %13s", cell);
+    }
+    std::printf("\n");
+  };
+  print_margins("gain (factor)", [](const LoopMargins& m) { return m.gain; }, "%.2f");
+  print_margins("delay (periods)", [](const LoopMargins& m) { return m.delay_periods; }, "%.2f");
+  print_margins("crossover (Hz)", [](const LoopMargins& m) { return m.crossover_hz; }, "%.2f");
+
   std::printf("\nRobustness: the held-out moves on plants the gains were not tuned on; cumulative error summed over\n"
-              "the moves (mm / deg), then the largest final error (um / mdeg); '!' = not bounded (a run failed, did\n"
-              "not settle within 1 mm / 0.1 deg, or left its reference by 20 mm / 2 deg)\n");
+              "the moves (mm / deg), then the largest final error (um / mdeg); '!' = not bounded (a run failed,\n"
+              "left its reference by 50 mm / 5 deg, or the error it measures grew while it settled)\n");
   print_heading(all, "plant");
   bool all_bounded = true;
   for (size_t v = 0; v < all[0].variants.size(); ++v) {
@@ -196,9 +221,7 @@ int run_paper_demo(const PaperDemoOptions& o) {
   bool beats = true;
   for (int i = 0; i < kAxes; ++i) beats = beats && mpc.tuning_move.cumulative[i] < pi.tuning_move.cumulative[i];
   std::printf("MPC beats PI on every axis of the paper's move: %s\n", beats ? "yes" : "NO");
-  // Robustness is reported, not yet a condition of the exit code: the tuned gains' margins are work in
-  // progress (issue 11; the '!' cells above are measured, not hidden).
-  return beats ? 0 : 1;
+  return beats && all_bounded ? 0 : 1;
 }
 
 }  // namespace sixdof

@@ -7,10 +7,15 @@
 namespace sixdof {
 namespace {
 
-/// Bounded (VariantScore::bounded): settled within these of the target, and never further than these
-/// from the reference (the nominal runs' peaks are below 10 mm and 1 deg).
-constexpr double kSettledMm = 1.0, kSettledDeg = 0.1;
-constexpr double kBoundMm = 20.0, kBoundDeg = 2.0;
+/// Bounded (VariantScore::bounded): the platform never further than these from the reference (the nominal
+/// runs' peaks are below 10 mm and 1 deg; a loop running away passes them), and the loop's own error (the
+/// pose it measures) at its largest over the second half of the settle no more than 1.25 × that over the
+/// first half + the floors: a loop going unstable fails that (at ts = 0.1 s a pole at 1.02 grows an
+/// oscillation 1.5× over 2 s); stick-slip does not: a leg stuck in stiction breaks away at 0.75 mm/s,
+/// 0.075 mm per 0.1 s period, and the laws without integral action (the paper's eq. 15 integrates the
+/// command) hunt at rest by a few such slips (up to 0.3 mm seen).
+constexpr double kBoundMm = 50.0, kBoundDeg = 5.0;
+constexpr double kGrowth = 1.25, kFloorMm = 0.2, kFloorDeg = 0.02;
 
 CaseScore score_run(const std::string& name, const Scenario& s, const GainTable& table) {
   CaseScore c;
@@ -22,6 +27,8 @@ CaseScore score_run(const std::string& name, const Scenario& s, const GainTable&
     c.cumulative[i] = r.axes[i].cumulative_abs_error;
     c.peak[i] = r.axes[i].peak_error;
     c.final_error[i] = r.move_ends.empty() ? 0 : r.move_ends.back().error[i];
+    c.settle_peak[0][i] = r.settle_peak[0][i];
+    c.settle_peak[1][i] = r.settle_peak[1][i];
   }
   return c;
 }
@@ -30,8 +37,8 @@ bool bounded(const CaseScore& c) {
   if (!c.ok) return false;
   for (int i = 0; i < kAxes; ++i) {
     const bool linear = i < 3;
-    if (!(c.final_error[i] <= (linear ? kSettledMm : kSettledDeg)) || !(c.peak[i] <= (linear ? kBoundMm : kBoundDeg)))
-      return false;
+    if (!(c.peak[i] <= (linear ? kBoundMm : kBoundDeg))) return false;
+    if (!(c.settle_peak[1][i] <= kGrowth * c.settle_peak[0][i] + (linear ? kFloorMm : kFloorDeg))) return false;
   }
   return true;
 }

@@ -41,10 +41,14 @@ struct CaseScore {
   double cumulative[kAxes] = {};  ///< Σ|e| over every period of the run (move and settle)
   double peak[kAxes] = {};
   double final_error[kAxes] = {};  ///< |pose − target| at the end of the run
+  double settle_peak[2][kAxes] = {};  ///< SimResult::settle_peak
 };
 
-/// Every case on one plant; `bounded`: every run completed, settled (final error ≤ 1 mm / 0.1°) and
-/// stayed within 20 mm / 2° of its reference.
+/// Every case on one plant; `bounded`: every run completed, stayed within 50 mm / 5° of its reference,
+/// and the error it measures did not grow while it settled (its largest value over the settle's second
+/// half ≤ 1.25 × that over its first half + 0.2 mm / 0.02°, the scale of stick-slip at 0.1 s). A loop
+/// that settles slowly, or off target (a calibration error), or hunts a little in stiction, is bounded;
+/// its final error says how far it is.
 struct VariantScore {
   std::string plant;
   std::vector<CaseScore> cases;

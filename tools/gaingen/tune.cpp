@@ -84,7 +84,7 @@ TuneConfig load_tune_config(const std::string& path) {
   const toml::table& t = r.table("tuning");
   r.only_keys(t, "[tuning]",
               {"scenario", "law", "strategy", "groups", "evaluations", "population", "seed", "threads", "header_namespace",
-               "bounds", "loss"});
+               "bounds", "loss", "margins"});
   TuneConfig c;
   c.source = path;
   const std::string scenario = r.text(t, "tuning", "scenario");
@@ -153,7 +153,31 @@ TuneConfig load_tune_config(const std::string& path) {
       if (*field < 0) r.fail(TomlReader::key_name("tuning.loss", key), "must not be negative");
     }
   }
+  if (const toml::node* mn = t.get("margins")) {
+    if (!mn->is_table()) r.fail("[tuning.margins]", "must be a table");
+    const toml::table& m = *mn->as_table();
+    r.only_keys(m, "[tuning.margins]", {"gain", "delay_periods"});
+    if (m.get("gain") != nullptr) {
+      c.margins.gain = r.number(m, "tuning.margins", "gain");
+      if (!(c.margins.gain >= 1 && c.margins.gain <= 100)) r.fail("[tuning.margins] gain", "must be from 1 to 100");
+    }
+    if (m.get("delay_periods") != nullptr) {
+      c.margins.delay_periods = r.number(m, "tuning.margins", "delay_periods");
+      if (!(c.margins.delay_periods >= 0 && c.margins.delay_periods <= kMaxDelayMargin))
+        r.fail("[tuning.margins] delay_periods", "must be from 0 to " + std::to_string(int(kMaxDelayMargin)));
+    }
+  }
   return c;
+}
+
+LinearAxis linear_axis(const Scenario& s) {
+  return {s.ts, s.plant.leg.tau_s, s.plant.leg.viscous, s.plant.leg.transport_delay_cycles};
+}
+
+LoopMargins tuned_margins(const TuneConfig& c, const GainTable& table, const PiGains<double>& pi, int axis) {
+  const LinearAxis ax = linear_axis(c.scenario);
+  if (c.controller == ControllerKind::Pi) return pi_loop_margins(pi, ax);
+  return mpc_loop_margins(table.axis[size_t(axis)].row, c.scenario.law, ax);
 }
 
 GainTable without_look_ahead(GainTable table) {
@@ -187,8 +211,16 @@ PiGains<double> decode_pi(const TuneConfig& c, const std::vector<double>& x) {
   return {std::pow(10.0, x[0]), std::pow(10.0, x[1]), c.feed_forward ? 1.0 : 0.0};
 }
 
+/// The loss of a candidate short of the required margins by `shortfall` (> 0): above every simulated
+/// loss, and lower the nearer the candidate is (the search is led towards the feasible region).
+double infeasible_loss(double shortfall) { return 1e30 * (1 + shortfall); }
+
 /// The simulated loss of `axes` (eq. 14 without the N² term) with the PI gains `pi`.
 double pi_group_loss(const TuneConfig& c, const std::array<PiGains<double>, 6>& pi, const std::vector<int>& axes) {
+  if (c.margins.any()) {
+    const double shortfall = pi_margin_shortfall(pi[size_t(axes[0])], linear_axis(c.scenario), c.margins);
+    if (shortfall > 0) return infeasible_loss(shortfall);
+  }
   Scenario s = c.scenario;
   for (int i = 0; i < kAxes; ++i) s.pi[i] = pi[size_t(i)];
   const SimResult r = run_closed_loop(s, controller_settings(s, nullptr), false, c.loss);
@@ -206,6 +238,11 @@ double group_loss(const TuneConfig& c, const std::array<MpcWeights, 6>& base, co
   for (int a : axes) all[size_t(a)] = with_model(c, w);
   GainTable table;
   if (!mpc_table(c, all, {}, &table)) return std::numeric_limits<double>::infinity();
+  if (c.margins.any()) {
+    const double shortfall = mpc_margin_shortfall(table.axis[size_t(axes[0])].row, c.scenario.law,
+                                                  linear_axis(c.scenario), c.margins);
+    if (shortfall > 0) return infeasible_loss(shortfall);
+  }
   const SimResult r = run_closed_loop(c.scenario, controller_settings(c.scenario, &table), false, c.loss);
   if (!r.ok) return std::numeric_limits<double>::infinity();
   double loss = c.loss.horizon * double(w.horizon) * double(w.horizon);
@@ -270,6 +307,8 @@ TuneResult tune(const TuneConfig& config,
       for (int a : axes) weights[size_t(a)] = g.weights;
     }
     g.loss = g.ade.best_loss;
+    if (!(g.loss < infeasible_loss(0)))
+      throw std::invalid_argument(c.source + ": " + name + ": no candidate in [tuning.bounds] meets [tuning.margins]");
     out.groups.push_back(g);
   }
   std::array<double, 6> costs{};
@@ -279,6 +318,7 @@ TuneResult tune(const TuneConfig& config,
   if (!mpc_table(c, weights, costs, &out.table))
     throw std::invalid_argument("the tuned MPC weights give no gain rows");
   for (int i = 0; i < kAxes; ++i) out.pi[i] = pi[size_t(i)];
+  for (GroupResult& g : out.groups) g.margins = tuned_margins(c, out.table, out.pi[g.axes[0]], g.axes[0]);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
@@ -306,6 +346,11 @@ std::vector<std::string> bound_warnings(const TuneConfig& c, const TuneResult& r
   return out;
 }
 
+namespace {
+/// JSON has no infinity: a margin beyond what is searched is null.
+nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+}  // namespace
+
 nlohmann::json tune_report(const TuneConfig& c, const TuneResult& r) {
   // Loss breakdown at the optimum: each axis's Σ terms and each group's N² term.
   const Scenario tuned = apply_tuning(c.scenario, c, r);
@@ -326,6 +371,12 @@ nlohmann::json tune_report(const TuneConfig& c, const TuneResult& r) {
                             {"tuning_loss", g.loss},  // while this group was tuned (later groups at their start)
                             {"loss_breakdown", breakdown},
                             {"evaluations", g.ade.evaluations},
+                            {"margins",
+                             {{"stable", g.margins.stable},
+                              {"spectral_radius", g.margins.spectral_radius},
+                              {"gain", finite_or_null(g.margins.gain)},
+                              {"delay_periods", finite_or_null(g.margins.delay_periods)},
+                              {"crossover_hz", g.margins.crossover_hz}}},
                             {"convergence", history}};
     if (is_pi) {
       group.update({{"kp", g.pi.kp}, {"ki", g.pi.ki}, {"kv", g.pi.kv}});
@@ -348,6 +399,7 @@ nlohmann::json tune_report(const TuneConfig& c, const TuneResult& r) {
           {"strategy", ade::to_string(c.ade.strategy)},
           {"seed", c.ade.seed},
           {"evaluations_per_group", c.ade.max_evaluations},
+          {"required_margins", {{"gain", c.margins.gain}, {"delay_periods", c.margins.delay_periods}}},
           {"groups", groups}};
 }
 

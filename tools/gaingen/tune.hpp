@@ -12,6 +12,7 @@
 
 #include "tools/ade/ade.hpp"
 #include "tools/gaingen/gain_table_io.hpp"
+#include "tools/gaingen/loop_margins.hpp"
 #include "tools/sim/closed_loop.hpp"
 
 namespace sixdof {
@@ -35,6 +36,9 @@ struct TuneConfig {
   double kp_lower = 0.1, kp_upper = 1e3;  ///< PI: 1/s, log10 scale ([tuning.bounds] kp)
   double ki_lower = 1e-3, ki_upper = 1e4;  ///< PI: 1/s², log10 scale ([tuning.bounds] ki)
   LossWeights loss;
+  /// [tuning.margins]: what every group's loop must keep on the linear model of the nominal plant
+  /// (loop_margins.hpp); a candidate short of it gets no simulation and a loss above every feasible one.
+  RequiredMargins margins;
   std::string header_namespace = "sixdof::generated";  ///< of the array in the generated gain_table.hpp
 };
 
@@ -46,6 +50,7 @@ struct GroupResult {
   MpcWeights weights;   ///< MPC
   PiGains<double> pi{};  ///< PI
   double loss = 0;  ///< eq. 14 of the group at the optimum
+  LoopMargins margins;  ///< of the tuned loop
   ade::Result ade;
 };
 
@@ -83,6 +88,11 @@ MpcWeights with_model(const TuneConfig& config, MpcWeights w);
 ade::Bounds tuning_bounds(const TuneConfig& config);
 /// Weights of a group not tuned yet: the geometric middle of the bounds.
 MpcWeights initial_weights(const TuneConfig& config);
+
+/// The nominal plant of the tuning scenario as the loop margins' linear model has it.
+LinearAxis linear_axis(const Scenario& s);
+/// The margins of axis `axis`'s loop under `table` (MPC) or `pi` (PI) with the config's velocity law.
+LoopMargins tuned_margins(const TuneConfig& config, const GainTable& table, const PiGains<double>& pi, int axis);
 
 /// The simulated loss of the group `axes` when their weights are `w` and the other axes keep `base`.
 double group_loss(const TuneConfig& config, const std::array<MpcWeights, 6>& base, const std::vector<int>& axes,

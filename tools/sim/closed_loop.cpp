@@ -108,6 +108,11 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
       AxisMetrics& m = res.axes[i];
       m.cumulative_abs_error += std::fabs(e);
       m.peak_error = std::max(m.peak_error, std::fabs(e));
+      if (t >= t_end - sc.settle - 1e-9) {  // the loop's own error: FK of the measured legs − reference
+        const int half = t >= t_end - 0.5 * sc.settle - 1e-9 ? 1 : 0;
+        const double own = std::fabs(double(r.pose(i)) - reference(i)) * s;
+        res.settle_peak[half][i] = std::max(res.settle_peak[half][i], own);
+      }
       m.control_energy += u * u * sc.ts;
       sq[i] += e * e;
       res.loss[i] += w_position * e * e + w.velocity * ev * ev + w.input * (u * s) * (u * s);

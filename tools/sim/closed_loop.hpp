@@ -67,6 +67,10 @@ struct SimResult {
   int fk_iterations_max = 0;
   double fk_iterations_mean = 0;
   std::vector<MoveEnd> move_ends;  ///< one per move
+  /// The loop's own error (the pose it measures − the reference) at its largest per axis (mm or deg) over
+  /// the first [0] and the second [1] half of the run's final settle: an error that grows from one to the
+  /// other is a loop going unstable. (A calibration error moves the platform off target, not this.)
+  double settle_peak[2][kAxes] = {};
 };
 
 SimResult run_closed_loop(const Scenario& scenario, const ControllerSettings<float>& settings, bool record,
