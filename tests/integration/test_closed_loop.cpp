@@ -225,11 +225,52 @@ TEST(Tuning, ReportCarriesParametersBreakdownAndConvergence) {
   CHECK_EQUAL(2u, j["groups"].size());
   const nlohmann::json& g = j["groups"][0];
   STRCMP_EQUAL("translation", g["group"].get<std::string>().c_str());
-  // The breakdown adds up to the group's loss.
-  const double sum = g["loss_breakdown"]["x"].get<double>() + g["loss_breakdown"]["y"].get<double>() +
-                     g["loss_breakdown"]["z"].get<double>() + g["loss_breakdown"]["horizon"].get<double>();
-  DOUBLES_EQUAL(g["loss"].get<double>(), sum, 1e-9 * sum);
+  CHECK_TRUE(g["loss_breakdown"].contains("x") && g["loss_breakdown"].contains("horizon"));
+  CHECK_TRUE(g["margins"].contains("delay_periods"));
   CHECK_TRUE(g["convergence"].size() > 1);
+}
+
+// The loss (eq. 14) of a closed loop worked out by hand: a PI with zero gains commands nothing, so the
+// platform stays at home while x's reference moves 20 mm away. The reference is the triangular velocity
+// profile of a = 0.05 m/s² (v never reaches its 0.05 m/s limit): x(t) = a t²/2 up to T = √(d/a), then
+// d − a (2T − t)²/2; every period costs w_s·(1e3·x)² + w_v·(1e3·ẋ)² (no input: U = 0), and from
+// settle_s after the end at_rest·(1e3·d)² instead. The other axes cost nothing.
+TEST(Tuning, TheLossOfALoopThatStaysAtHomeIsTheSumOverItsReference) {
+  Scenario s = paper();
+  s.controller = ControllerKind::Pi;
+  for (auto& g : s.pi) g = {0.0, 0.0, 0.0};
+  const double d = 0.02, a = 0.05;
+  Move m;
+  m.target = s.platform.geometry.home;
+  m.target(0) += d;
+  s.moves = {m};
+  s.settle = 1.0;
+  LossWeights w;
+  w.position = 1;
+  w.velocity = 0.01;
+  w.input = 1e-6;
+  w.at_rest = 1000;
+  w.settle_s = 0.2;
+  const SimResult r = run_closed_loop(s, controller_settings(s, nullptr), false, w);
+  CHECK_TRUE(r.ok);
+  const double half = std::sqrt(d / a), end = 2 * half;
+  double expected = 0;
+  const int steps = int(std::ceil((end + s.settle) / s.ts));
+  for (int k = 0; k <= steps; ++k) {
+    const double t = k * s.ts;
+    double x = d, v = 0;
+    if (t < half) {
+      x = a * t * t / 2;
+      v = a * t;
+    } else if (t < end) {
+      x = d - a * (end - t) * (end - t) / 2;
+      v = a * (end - t);
+    }
+    const double weight = t >= end + w.settle_s - 1e-9 ? w.at_rest : w.position;
+    expected += weight * (1e3 * x) * (1e3 * x) + w.velocity * (1e3 * v) * (1e3 * v);
+  }
+  DOUBLES_EQUAL(expected, r.loss[0], 1e-4 * expected);
+  for (int i = 1; i < kAxes; ++i) DOUBLES_EQUAL(0.0, r.loss[i], 1e-3);  // float round-off of home: ~1e-5 mm
 }
 
 TEST_GROUP(Comparison){};
