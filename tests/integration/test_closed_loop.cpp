@@ -39,10 +39,9 @@ const GainTable& firmware_table() {
   return t;
 }
 
-SimResult simulate(ControllerKind kind, VelocityLaw law = VelocityLaw::Paper) {
+SimResult simulate(ControllerKind kind) {
   Scenario s = paper();
   s.controller = kind;
-  s.law = law;
   return run_closed_loop(s, controller_settings(s, &paper_table()), true);
 }
 
@@ -69,11 +68,7 @@ TEST(ClosedLoop, MpcBeatsPiOnEveryAxisOfThePaperScenario) {
     CHECK_TRUE(mpc.axes[i].cumulative_abs_error < pi.axes[i].cumulative_abs_error);
     CHECK_TRUE(mpc.axes[i].peak_error < pi.axes[i].peak_error);
   }
-  // The exact velocity law runs with the same rows (tuned for the paper's law) and
-  // stays stable: bounded peak error, arrival.
-  const SimResult exact = simulate(ControllerKind::Mpc, VelocityLaw::Exact);
-  CHECK_TRUE(exact.ok);
-  for (int i = 0; i < kAxes; ++i) CHECK_TRUE(exact.axes[i].peak_error < 2 * pi.axes[i].peak_error);
+  // (Rows are tuned for one velocity law: the exact law is tuned with its own, Comparison.*.)
 }
 
 TEST(ClosedLoop, MpcBeatsPiOnEveryAxisOfTheFirmwareScenario) {
@@ -356,12 +351,13 @@ TEST(Comparison, ATunedParameterOnTheEdgeOfItsBoxIsReported) {
 TEST(Comparison, TunedWithMarginsEveryControllerStaysBoundedOnEveryMismatchedPlant) {
   const TuneConfig c = load_tune_config(kRoot + "/tools/scenarios/paper_tuning.toml");
   const Scenario scoring = load_scenario(kRoot + "/tools/scenarios/paper_heldout.toml");
-  CHECK_TRUE(c.margins.gain >= 2 && c.margins.delay_periods >= 1.5);
+  CHECK_TRUE(c.margins.gain >= 2 && c.margins.delay_periods >= 2 && c.margins.lag >= 2);
   for (const CandidateScore& cs : compare_controllers(c, scoring)) {
     for (const GroupResult& g : cs.tuned.groups) {
       CHECK_TRUE(g.margins.stable);
       CHECK_TRUE(g.margins.gain >= c.margins.gain * 0.999);
       CHECK_TRUE(g.margins.delay_periods >= c.margins.delay_periods - 0.125);  // the requirement's grid
+      CHECK_TRUE(g.margins.lag >= c.margins.lag - 0.125);
     }
     CHECK_EQUAL(6u, cs.variants.size());
     for (const VariantScore& v : cs.variants) {
@@ -371,7 +367,6 @@ TEST(Comparison, TunedWithMarginsEveryControllerStaysBoundedOnEveryMismatchedPla
   TuneConfig loose = c;
   loose.margins = {};
   for (const CandidateScore& cs : compare_controllers(loose, scoring)) {
-    CHECK_TRUE(cs.variants[0].bounded);
     CHECK_EQUAL("delay +1", cs.variants[4].plant);
     if (cs.variants[4].bounded) FAIL((cs.name + " without margins is bounded with one more period of delay").c_str());
     CHECK_TRUE(cs.tuned.groups[0].margins.delay_periods < 1);

@@ -63,12 +63,14 @@ TEST(LoopMargins, APiLoopTurnsUnstableJustPastItsGainMargin) {
   CHECK(m.gain > 2 && m.gain < 20);
   CHECK(pi_loop_margins({g.kp * m.gain * 0.99, g.ki * m.gain * 0.99}, axis).stable);
   CHECK_FALSE(pi_loop_margins({g.kp * m.gain * 1.01, g.ki * m.gain * 1.01}, axis).stable);
+  // A slower drive only lowers this loop's gain where its phase is short: no lag margin up to 8×.
+  CHECK(std::isinf(m.lag));
 }
 
 // The delay margin in periods: the loop with floor(margin) more periods of delay is still stable, one
 // more period is not (adding delay leaves |G| and so the crossover as they are). For the paper's MPC at
 // 100 ms and the offset-free MPC (with its integral) at 4 ms.
-TEST(LoopMargins, TheDelayMarginSaysHowManyMorePeriodsOfDelayTheLoopTakes) {
+TEST(LoopMargins, TheDelayAndLagMarginsSayHowMuchMoreTheLoopTakes) {
   struct Case {
     double ts;
     MpcWeights w;
@@ -90,6 +92,7 @@ TEST(LoopMargins, TheDelayMarginSaysHowManyMorePeriodsOfDelayTheLoopTakes) {
   of.law = MpcLaw::OffsetFree;
   of.i = 2.5e11;
   of.tau = 0.015;
+  int finite_lags = 0;
   for (const Case& c : {Case{0.1, paper, VelocityLaw::Paper}, Case{0.1, paper, VelocityLaw::Exact},
                         Case{0.004, of, VelocityLaw::Paper}}) {
     const MpcGainRow<float> row = row_of(compute_mpc_gains(c.ts, c.w), c.w.law, c.w.horizon);
@@ -97,11 +100,22 @@ TEST(LoopMargins, TheDelayMarginSaysHowManyMorePeriodsOfDelayTheLoopTakes) {
     const LoopMargins m = mpc_loop_margins(row, c.law, axis);
     CHECK(m.stable);
     CHECK(m.delay_periods > 0.2 && m.delay_periods < 20);
+    if (std::isfinite(m.lag)) {  // the drives' lag: stable just below its margin, unstable just above
+      LinearAxis slow = axis;
+      slow.tau = axis.tau * m.lag * 0.99;
+      CHECK(mpc_loop_margins(row, c.law, slow).stable);
+      slow.tau = axis.tau * m.lag * 1.01;
+      CHECK_FALSE(mpc_loop_margins(row, c.law, slow).stable);
+      DOUBLES_EQUAL(0.0, mpc_margin_shortfall(row, c.law, axis, {0, 0, m.lag * 0.95}), 0);
+      CHECK(mpc_margin_shortfall(row, c.law, axis, {0, 0, m.lag * 1.2}) > 0);
+      ++finite_lags;
+    }
     LinearAxis more = axis;
     more.delay = 1 + int(std::floor(m.delay_periods));
     CHECK(mpc_loop_margins(row, c.law, more).stable);
     more.delay += 1;
     CHECK_FALSE(mpc_loop_margins(row, c.law, more).stable);
   }
+  CHECK(finite_lags >= 1);
 }
 

@@ -29,7 +29,8 @@ nlohmann::json per_axis(const double (&v)[kAxes]) {
 
 nlohmann::json case_json(const CaseScore& c) {
   return {{"name", c.name}, {"ok", c.ok}, {"cumulative", per_axis(c.cumulative)}, {"peak", per_axis(c.peak)},
-          {"final_error", per_axis(c.final_error)}, {"settle_peak", {per_axis(c.settle_peak[0]), per_axis(c.settle_peak[1])}}};
+          {"final_error", per_axis(c.final_error)}, {"settle_peak", {per_axis(c.settle_peak[0]), per_axis(c.settle_peak[1])}},
+          {"settle_rate_rms", per_axis(c.settle_rate_rms)}};
 }
 
 void print_heading(const std::vector<CandidateScore>& all, const char* first) {
@@ -145,8 +146,8 @@ int run_paper_demo(const PaperDemoOptions& o) {
   std::printf("\n");
 
   std::printf("\nStability margins of the tuned loops on the linear model of the nominal plant (tools/gaingen/"
-              "loop_margins.hpp;\nrequired of every tuning: gain x%.2g, delay +%.2g periods), translation / rotation:\n",
-              tuning.margins.gain, tuning.margins.delay_periods);
+              "loop_margins.hpp;\nrequired of every tuning: gain x%.2g, delay +%.2g periods, lag x%.2g), translation / rotation:\n",
+              tuning.margins.gain, tuning.margins.delay_periods, tuning.margins.lag);
   print_heading(all, "margin");
   auto print_margins = [&](const char* label, auto field, const char* format) {
     std::printf("%-20s", label);
@@ -167,11 +168,12 @@ int run_paper_demo(const PaperDemoOptions& o) {
   };
   print_margins("gain (factor)", [](const LoopMargins& m) { return m.gain; }, "%.2f");
   print_margins("delay (periods)", [](const LoopMargins& m) { return m.delay_periods; }, "%.2f");
+  print_margins("lag (factor)", [](const LoopMargins& m) { return m.lag; }, "%.2f");
   print_margins("crossover (Hz)", [](const LoopMargins& m) { return m.crossover_hz; }, "%.2f");
 
   std::printf("\nRobustness: the held-out moves on plants the gains were not tuned on; cumulative error summed over\n"
               "the moves (mm / deg), then the largest final error (um / mdeg); '!' = not bounded (a run failed,\n"
-              "left its reference by 50 mm / 5 deg, or the error it measures grew while it settled)\n");
+              "left its reference by 50 mm / 5 deg, or still oscillated at the end of its settle)\n");
   print_heading(all, "plant");
   bool all_bounded = true;
   for (size_t v = 0; v < all[0].variants.size(); ++v) {

@@ -8,14 +8,16 @@ namespace sixdof {
 namespace {
 
 /// Bounded (VariantScore::bounded): the platform never further than these from the reference (the nominal
-/// runs' peaks are below 10 mm and 1 deg; a loop running away passes them), and the loop's own error (the
-/// pose it measures) at its largest over the second half of the settle no more than 1.25 × that over the
-/// first half + the floors: a loop going unstable fails that (at ts = 0.1 s a pole at 1.02 grows an
-/// oscillation 1.5× over 2 s); stick-slip does not: a leg stuck in stiction breaks away at 0.75 mm/s,
-/// 0.075 mm per 0.1 s period, and the laws without integral action (the paper's eq. 15 integrates the
-/// command) hunt at rest by a few such slips (up to 0.3 mm seen).
+/// runs' peaks are below 10 mm and 1 deg; a loop running away passes them), and no oscillation that goes
+/// on: over the second half of the settle the loop's own error (the pose it measures) either came down
+/// (its peak ≤ 0.8 × the first half's + the floors) or the platform is all but still (RMS rate ≤ 1 mm/s,
+/// 0.1 deg/s: a slow loop creeping in). A limit cycle fails both: a linearly unstable loop held by the
+/// limits keeps its amplitude and moves fast. The floors are stick-slip's size: a leg stuck in stiction
+/// breaks away at 0.75 mm/s, 0.075 mm per 0.1 s period, and the laws without integral action (the
+/// paper's eq. 15 integrates the command) hunt at rest by a few such slips (up to 0.3 mm seen).
 constexpr double kBoundMm = 50.0, kBoundDeg = 5.0;
-constexpr double kGrowth = 1.25, kFloorMm = 0.2, kFloorDeg = 0.02;
+constexpr double kDecay = 0.8, kFloorMm = 0.2, kFloorDeg = 0.02;
+constexpr double kStillMmPerS = 1.0, kStillDegPerS = 0.1;
 
 CaseScore score_run(const std::string& name, const Scenario& s, const GainTable& table) {
   CaseScore c;
@@ -29,6 +31,7 @@ CaseScore score_run(const std::string& name, const Scenario& s, const GainTable&
     c.final_error[i] = r.move_ends.empty() ? 0 : r.move_ends.back().error[i];
     c.settle_peak[0][i] = r.settle_peak[0][i];
     c.settle_peak[1][i] = r.settle_peak[1][i];
+    c.settle_rate_rms[i] = r.settle_rate_rms[i];
   }
   return c;
 }
@@ -38,7 +41,9 @@ bool bounded(const CaseScore& c) {
   for (int i = 0; i < kAxes; ++i) {
     const bool linear = i < 3;
     if (!(c.peak[i] <= (linear ? kBoundMm : kBoundDeg))) return false;
-    if (!(c.settle_peak[1][i] <= kGrowth * c.settle_peak[0][i] + (linear ? kFloorMm : kFloorDeg))) return false;
+    const bool decayed = c.settle_peak[1][i] <= kDecay * c.settle_peak[0][i] + (linear ? kFloorMm : kFloorDeg);
+    const bool still = c.settle_rate_rms[i] <= (linear ? kStillMmPerS : kStillDegPerS);
+    if (!decayed && !still) return false;
   }
   return true;
 }

@@ -42,13 +42,14 @@ struct CaseScore {
   double peak[kAxes] = {};
   double final_error[kAxes] = {};  ///< |pose − target| at the end of the run
   double settle_peak[2][kAxes] = {};  ///< SimResult::settle_peak
+  double settle_rate_rms[kAxes] = {};  ///< SimResult::settle_rate_rms
 };
 
 /// Every case on one plant; `bounded`: every run completed, stayed within 50 mm / 5° of its reference,
-/// and the error it measures did not grow while it settled (its largest value over the settle's second
-/// half ≤ 1.25 × that over its first half + 0.2 mm / 0.02°, the scale of stick-slip at 0.1 s). A loop
-/// that settles slowly, or off target (a calibration error), or hunts a little in stiction, is bounded;
-/// its final error says how far it is.
+/// and no oscillation went on at the end: over the settle's second half the error the loop measures came
+/// down (peak ≤ 0.8 × the first half's + 0.2 mm / 0.02°, the scale of stick-slip at 0.1 s) or the
+/// platform was all but still (RMS rate ≤ 1 mm/s, 0.1°/s). A loop that settles slowly, or off target (a
+/// calibration error), or hunts a little in stiction, is bounded; its final error says how far it is.
 struct VariantScore {
   std::string plant;
   std::vector<CaseScore> cases;

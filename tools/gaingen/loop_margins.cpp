@@ -121,6 +121,20 @@ LoopMargins margins(const LinearAxis& ax, const ControllerModel& ctl) {
     g0 = g1;
   }
   phase_crossing(M_PI);  // G(e^jπ) is real
+  // Lag margin: the first unstable factor on τ on a grid of 1/8, refined by bisection.
+  m.lag = kInf;
+  auto lagged = [&](double k) {
+    LinearAxis slow = ax;
+    slow.tau *= k;
+    return stable(slow, ctl, 0, 1);
+  };
+  for (double k = 1.125; k <= kMaxLagMargin + 1e-9; k += 0.125) {
+    if (lagged(k)) continue;
+    double a = k - 0.125, b = k;
+    for (int i = 0; i < 30; ++i) (lagged(0.5 * (a + b)) ? a : b) = 0.5 * (a + b);
+    m.lag = a;
+    break;
+  }
   // Delay margin: the first unstable extra delay on a grid of 1/8 period, refined by bisection.
   constexpr double kStep = 0.125;
   m.delay_periods = kInf;
@@ -143,6 +157,13 @@ double shortfall(const LinearAxis& ax, const ControllerModel& ctl, const Require
   }
   // Every eighth of a period, whole periods included: between them the loop is at its weakest on the
   // whole periods (there the set-point is held a full period late, not blended with the next).
+  if (r.lag > 1) {
+    for (int j = 1; j <= 8; ++j, ++checks) {
+      LinearAxis slow = ax;
+      slow.tau *= 1 + (r.lag - 1) * j / 8;
+      failed += !stable(slow, ctl, 0, 1);
+    }
+  }
   const int steps = int(std::ceil(r.delay_periods * 8 - 1e-9));
   for (int j = 1; j <= steps; ++j, ++checks) failed += !stable(ax, ctl, std::min(j / 8.0, r.delay_periods), 1);
   return checks == 0 ? 0 : double(failed) / checks;
@@ -186,6 +207,7 @@ LoopMargins worse(const LoopMargins& a, const LoopMargins& b) {
   m.stable = a.stable && b.stable;
   m.spectral_radius = std::max(a.spectral_radius, b.spectral_radius);
   m.gain = std::min(a.gain, b.gain);
+  m.lag = std::min(a.lag, b.lag);
   return m;
 }
 

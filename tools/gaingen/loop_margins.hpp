@@ -10,6 +10,8 @@
 //   delay margin  the transport delay the loop tolerates on top of its own, in periods: the smallest
 //                 extra delay (fractions of a period included: the set-point then changes within the
 //                 period) that puts a closed-loop pole on the unit circle. It is found from the poles,
+//                 like the lag margin (the factor the drives' lag τ may grow by: a heavier load, a
+//                 softer-tuned drive),
 //                 not from a phase margin: a sampled loop whose gain near the Nyquist frequency is above
 //                 1 loses stability to one more period whatever its phase margin says.
 // Coulomb friction, stiction and the limits are not in the model; the simulated mismatched plants
@@ -35,11 +37,13 @@ struct LoopMargins {
   double spectral_radius = 0;  ///< the largest closed-loop pole's magnitude
   double gain = 0;             ///< factor (∞ when G never crosses the negative real axis inside |G| < 1)
   double delay_periods = 0;    ///< periods (∞ when above kMaxDelayMargin)
+  double lag = 0;              ///< the factor the drives' lag τ may grow by (∞ when above kMaxLagMargin)
   double crossover_hz = 0;     ///< the lowest gain crossover |G| = 1, Hz (the loop's bandwidth)
 };
 
-/// Delay margins are searched up to this many periods.
+/// Delay margins are searched up to this many periods, lag margins up to this factor.
 constexpr double kMaxDelayMargin = 16;
+constexpr double kMaxLagMargin = 8;
 
 /// The MPC gain row `row` with velocity law `law`. Under the offset-free law the integral of the error acts
 /// only at rest: the margins are the worse of the loop with it and without it.
@@ -51,12 +55,14 @@ LoopMargins pi_loop_margins(const PiGains<double>& gains, const LinearAxis& axis
 struct RequiredMargins {
   double gain = 0;           ///< factor
   double delay_periods = 0;  ///< periods
-  bool any() const { return gain > 0 || delay_periods > 0; }
+  double lag = 0;            ///< factor on τ
+  bool any() const { return gain > 0 || delay_periods > 0 || lag > 0; }
 };
 
-/// 0 when the loop is stable with its gain raised by every factor up to `required.gain` and its delay by
-/// every eighth of a period up to `required.delay_periods` (checked on the closed-loop poles: eight gains,
-/// and the delays on a grid that holds the whole periods, where a sampled loop is weakest); otherwise the share of the points that fail, plus 1 + (ρ − 1) when the
+/// 0 when the loop is stable with its gain raised by every factor up to `required.gain`, its delay by
+/// every eighth of a period up to `required.delay_periods` and its lag τ by every factor up to
+/// `required.lag` (checked on the closed-loop poles: eight gains and lags, and the delays on a grid that
+/// holds the whole periods, where a sampled loop is weakest); otherwise the share of the points that fail, plus 1 + (ρ − 1) when the
 /// nominal loop is unstable: how far a candidate is from the requirement, for the tuner.
 double mpc_margin_shortfall(const MpcGainRow<float>& row, VelocityLaw law, const LinearAxis& axis,
                             const RequiredMargins& required);

@@ -156,10 +156,15 @@ TuneConfig load_tune_config(const std::string& path) {
   if (const toml::node* mn = t.get("margins")) {
     if (!mn->is_table()) r.fail("[tuning.margins]", "must be a table");
     const toml::table& m = *mn->as_table();
-    r.only_keys(m, "[tuning.margins]", {"gain", "delay_periods"});
+    r.only_keys(m, "[tuning.margins]", {"gain", "delay_periods", "lag"});
     if (m.get("gain") != nullptr) {
       c.margins.gain = r.number(m, "tuning.margins", "gain");
       if (!(c.margins.gain >= 1 && c.margins.gain <= 100)) r.fail("[tuning.margins] gain", "must be from 1 to 100");
+    }
+    if (m.get("lag") != nullptr) {
+      c.margins.lag = r.number(m, "tuning.margins", "lag");
+      if (!(c.margins.lag >= 1 && c.margins.lag <= kMaxLagMargin))
+        r.fail("[tuning.margins] lag", "must be from 1 to " + std::to_string(int(kMaxLagMargin)));
     }
     if (m.get("delay_periods") != nullptr) {
       c.margins.delay_periods = r.number(m, "tuning.margins", "delay_periods");
@@ -376,6 +381,7 @@ nlohmann::json tune_report(const TuneConfig& c, const TuneResult& r) {
                               {"spectral_radius", g.margins.spectral_radius},
                               {"gain", finite_or_null(g.margins.gain)},
                               {"delay_periods", finite_or_null(g.margins.delay_periods)},
+                              {"lag", finite_or_null(g.margins.lag)},
                               {"crossover_hz", g.margins.crossover_hz}}},
                             {"convergence", history}};
     if (is_pi) {
@@ -399,7 +405,8 @@ nlohmann::json tune_report(const TuneConfig& c, const TuneResult& r) {
           {"strategy", ade::to_string(c.ade.strategy)},
           {"seed", c.ade.seed},
           {"evaluations_per_group", c.ade.max_evaluations},
-          {"required_margins", {{"gain", c.margins.gain}, {"delay_periods", c.margins.delay_periods}}},
+          {"required_margins",
+           {{"gain", c.margins.gain}, {"delay_periods", c.margins.delay_periods}, {"lag", c.margins.lag}}},
           {"groups", groups}};
 }
 

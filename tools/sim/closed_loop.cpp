@@ -67,6 +67,7 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
   size_t next_move = 0;
   long fk_total = 0;
   double sq[kAxes] = {};
+  int late_samples = 0;  // periods in the second half of the final settle
   for (int k = 0; k <= steps; ++k) {
     const double t = k * sc.ts;
     if (next_move < plans.size() && t + 1e-9 >= starts[next_move]) {
@@ -112,6 +113,11 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
         const int half = t >= t_end - 0.5 * sc.settle - 1e-9 ? 1 : 0;
         const double own = std::fabs(double(r.pose(i)) - reference(i)) * s;
         res.settle_peak[half][i] = std::max(res.settle_peak[half][i], own);
+        if (half == 1) {
+          const double rate = actual_rate(i) * s;
+          res.settle_rate_rms[i] += rate * rate;
+          if (i == 0) ++late_samples;
+        }
       }
       m.control_energy += u * u * sc.ts;
       sq[i] += e * e;
@@ -145,7 +151,10 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
     plant.advance(sc.ts);
   }
   const int n = steps + 1;
-  for (int i = 0; i < kAxes; ++i) res.axes[i].rms_error = std::sqrt(sq[i] / n);
+  for (int i = 0; i < kAxes; ++i) {
+    res.axes[i].rms_error = std::sqrt(sq[i] / n);
+    res.settle_rate_rms[i] = std::sqrt(res.settle_rate_rms[i] / std::max(1, late_samples));
+  }
   res.fk_iterations_mean = double(fk_total) / n;
   return res;
 }

@@ -71,6 +71,8 @@ struct SimResult {
   /// the first [0] and the second [1] half of the run's final settle: an error that grows from one to the
   /// other is a loop going unstable. (A calibration error moves the platform off target, not this.)
   double settle_peak[2][kAxes] = {};
+  /// The RMS of the platform's rate per axis (mm/s or deg/s) over the second half of the final settle.
+  double settle_rate_rms[kAxes] = {};
 };
 
 SimResult run_closed_loop(const Scenario& scenario, const ControllerSettings<float>& settings, bool record,
