@@ -10,10 +10,10 @@
 //   delay margin  the transport delay the loop tolerates on top of its own, in periods: the smallest
 //                 extra delay (fractions of a period included: the set-point then changes within the
 //                 period) that puts a closed-loop pole on the unit circle. It is found from the poles,
-//                 like the lag margin (the factor the drives' lag τ may grow by: a heavier load, a
-//                 softer-tuned drive),
 //                 not from a phase margin: a sampled loop whose gain near the Nyquist frequency is above
-//                 1 loses stability to one more period whatever its phase margin says.
+//                 1 loses stability to one more period whatever its phase margin says;
+//   lag margin    the factor the drives' lag τ may grow by (a heavier load, a softer-tuned drive)
+//                 before a closed-loop pole reaches the unit circle, likewise from the poles.
 // Coulomb friction, stiction and the limits are not in the model; the simulated mismatched plants
 // (comparison.cpp) check what the margins promise.
 #pragma once
