@@ -149,27 +149,19 @@ int run_paper_demo(const PaperDemoOptions& o) {
               "loop_margins.hpp;\nrequired of every tuning: gain x%.2g, delay +%.2g periods, lag x%.2g), translation / rotation:\n",
               tuning.margins.gain, tuning.margins.delay_periods, tuning.margins.lag);
   print_heading(all, "margin");
-  auto print_margins = [&](const char* label, auto field, const char* format) {
+  auto print_margins = [&](const char* label, auto field) {
     std::printf("%-20s", label);
     for (const CandidateScore& c : all) {
-      char cell[40], parts[2][16];
-      for (size_t g = 0; g < 2 && g < c.tuned.groups.size(); ++g) {
-        const double v = field(c.tuned.groups[g].margins);
-        if (std::isfinite(v)) {
-          std::snprintf(parts[g], sizeof parts[g], format, v);
-        } else {
-          std::snprintf(parts[g], sizeof parts[g], "inf");
-        }
-      }
-      std::snprintf(cell, sizeof cell, "%s/%s", parts[0], parts[1]);
+      char cell[40];  // translation / rotation ("inf": beyond what is searched)
+      std::snprintf(cell, sizeof cell, "%.2f/%.2f", field(c.tuned.groups[0].margins), field(c.tuned.groups[1].margins));
       std::printf(" %13s", cell);
     }
     std::printf("\n");
   };
-  print_margins("gain (factor)", [](const LoopMargins& m) { return m.gain; }, "%.2f");
-  print_margins("delay (periods)", [](const LoopMargins& m) { return m.delay_periods; }, "%.2f");
-  print_margins("lag (factor)", [](const LoopMargins& m) { return m.lag; }, "%.2f");
-  print_margins("crossover (Hz)", [](const LoopMargins& m) { return m.crossover_hz; }, "%.2f");
+  print_margins("gain (factor)", [](const LoopMargins& m) { return m.gain; });
+  print_margins("delay (periods)", [](const LoopMargins& m) { return m.delay_periods; });
+  print_margins("lag (factor)", [](const LoopMargins& m) { return m.lag; });
+  print_margins("crossover (Hz)", [](const LoopMargins& m) { return m.crossover_hz; });
 
   std::printf("\nRobustness: the held-out moves on plants the gains were not tuned on; cumulative error summed over\n"
               "the moves (mm / deg), then the largest final error (um / mdeg); '!' = not bounded (a run failed,\n"

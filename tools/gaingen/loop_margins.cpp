@@ -84,6 +84,20 @@ std::complex<double> return_ratio(const OpenLoop& l, double theta) {
   return -(l.c.cast<C>() * x)(0);  // G = −C(zI − A)⁻¹B: the closed loop w = c fails where G = −1
 }
 
+/// The largest x in (from, limit] up to which `stable_at(x)` holds: the first failure on a grid of 1/8
+/// from `from`, refined by bisection; ∞ when none fails up to `limit`.
+template <class F>
+double first_unstable(double from, double limit, F stable_at) {
+  constexpr double kStep = 0.125;
+  for (double x = from + kStep; x <= limit + 1e-9; x += kStep) {
+    if (stable_at(x)) continue;
+    double a = x - kStep, b = x;
+    for (int k = 0; k < 30; ++k) (stable_at(0.5 * (a + b)) ? a : b) = 0.5 * (a + b);
+    return a;
+  }
+  return kInf;
+}
+
 LoopMargins margins(const LinearAxis& ax, const ControllerModel& ctl) {
   LoopMargins m;
   const OpenLoop l = build(ax, ctl, 0, 1);
@@ -121,30 +135,12 @@ LoopMargins margins(const LinearAxis& ax, const ControllerModel& ctl) {
     g0 = g1;
   }
   phase_crossing(M_PI);  // G(e^jπ) is real
-  // Lag margin: the first unstable factor on τ on a grid of 1/8, refined by bisection.
-  m.lag = kInf;
-  auto lagged = [&](double k) {
+  m.lag = first_unstable(1, kMaxLagMargin, [&](double k) {
     LinearAxis slow = ax;
     slow.tau *= k;
     return stable(slow, ctl, 0, 1);
-  };
-  for (double k = 1.125; k <= kMaxLagMargin + 1e-9; k += 0.125) {
-    if (lagged(k)) continue;
-    double a = k - 0.125, b = k;
-    for (int i = 0; i < 30; ++i) (lagged(0.5 * (a + b)) ? a : b) = 0.5 * (a + b);
-    m.lag = a;
-    break;
-  }
-  // Delay margin: the first unstable extra delay on a grid of 1/8 period, refined by bisection.
-  constexpr double kStep = 0.125;
-  m.delay_periods = kInf;
-  for (double e = kStep; e <= kMaxDelayMargin + 1e-9; e += kStep) {
-    if (stable(ax, ctl, e, 1)) continue;
-    double a = e - kStep, b = e;
-    for (int k = 0; k < 30; ++k) (stable(ax, ctl, 0.5 * (a + b), 1) ? a : b) = 0.5 * (a + b);
-    m.delay_periods = a;
-    break;
-  }
+  });
+  m.delay_periods = first_unstable(0, kMaxDelayMargin, [&](double e) { return stable(ax, ctl, e, 1); });
   return m;
 }
 
@@ -155,8 +151,6 @@ double shortfall(const LinearAxis& ax, const ControllerModel& ctl, const Require
   if (r.gain > 1) {
     for (int j = 1; j <= 8; ++j, ++checks) failed += !stable(ax, ctl, 0, 1 + (r.gain - 1) * j / 8);
   }
-  // Every eighth of a period, whole periods included: between them the loop is at its weakest on the
-  // whole periods (there the set-point is held a full period late, not blended with the next).
   if (r.lag > 1) {
     for (int j = 1; j <= 8; ++j, ++checks) {
       LinearAxis slow = ax;
@@ -164,6 +158,8 @@ double shortfall(const LinearAxis& ax, const ControllerModel& ctl, const Require
       failed += !stable(slow, ctl, 0, 1);
     }
   }
+  // Every eighth of a period, whole periods included: between them the loop is at its weakest on the
+  // whole periods (there the set-point is held a full period late, not blended with the next).
   const int steps = int(std::ceil(r.delay_periods * 8 - 1e-9));
   for (int j = 1; j <= steps; ++j, ++checks) failed += !stable(ax, ctl, std::min(j / 8.0, r.delay_periods), 1);
   return checks == 0 ? 0 : double(failed) / checks;

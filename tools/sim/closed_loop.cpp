@@ -100,6 +100,9 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
     const Vector6<double> reference = r.reference.cast<double>();
     const Vector6<double> reference_rate = r.reference_rate.cast<double>();
     const bool at_rest = next_move > 0 && t >= ends[next_move - 1];
+    // Which half of the final settle this period is in (−1: before it).
+    const int settle_half = t < t_end - sc.settle - 1e-9 ? -1 : t < t_end - 0.5 * sc.settle - 1e-9 ? 0 : 1;
+    if (settle_half == 1) ++late_samples;
     const double w_position = at_rest && t >= ends[next_move - 1] + w.settle_s - 1e-9 ? w.at_rest : w.position;
     for (int i = 0; i < kAxes; ++i) {
       const double s = report_scale(i);
@@ -109,15 +112,10 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
       AxisMetrics& m = res.axes[i];
       m.cumulative_abs_error += std::fabs(e);
       m.peak_error = std::max(m.peak_error, std::fabs(e));
-      if (t >= t_end - sc.settle - 1e-9) {  // the loop's own error: FK of the measured legs − reference
-        const int half = t >= t_end - 0.5 * sc.settle - 1e-9 ? 1 : 0;
+      if (settle_half >= 0) {  // the loop's own error: FK of the measured legs − reference
         const double own = std::fabs(double(r.pose(i)) - reference(i)) * s;
-        res.settle_peak[half][i] = std::max(res.settle_peak[half][i], own);
-        if (half == 1) {
-          const double rate = actual_rate(i) * s;
-          res.settle_rate_rms[i] += rate * rate;
-          if (i == 0) ++late_samples;
-        }
+        res.settle_peak[settle_half][i] = std::max(res.settle_peak[settle_half][i], own);
+        if (settle_half == 1) res.settle_rate_rms[i] += (actual_rate(i) * s) * (actual_rate(i) * s);
       }
       m.control_energy += u * u * sc.ts;
       sq[i] += e * e;
