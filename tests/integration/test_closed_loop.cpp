@@ -372,3 +372,32 @@ TEST(Comparison, TunedWithMarginsEveryControllerStaysBoundedOnEveryMismatchedPla
     CHECK_TRUE(cs.tuned.groups[0].margins.delay_periods < 1);
   }
 }
+
+// At the firmware's 4 ms the linear margins are not the whole story (README, Part 2): the shipped table
+// (tuned without margins for the 5 um goal) is not bounded with the drives' lag doubled or one more
+// period of delay, and requiring the margins that bring the loop down to ~5 Hz makes a table that is
+// bounded on every plant of the held-out set but ends further from its targets. Both halves can fail: the
+// first when the shipped table is made robust (then the README's trade-off is out of date), the second
+// when the margins stop buying robustness.
+TEST(Comparison, AtTheFirmwareRateOnlyWideMarginsAreBoundedOnEveryPlant) {
+  TuneConfig c = load_tune_config(kRoot + "/firmware/config/tuning.toml");
+  const Scenario scoring = load_scenario(kRoot + "/tools/scenarios/firmware_heldout.toml");
+  CHECK_FALSE(c.margins.any());
+  const CandidateScore shipped = score_table(c, firmware_table(), scoring);
+  CHECK_EQUAL("nominal", shipped.variants[0].plant);
+  CHECK_TRUE(shipped.variants[0].bounded);
+  CHECK_EQUAL("lag x2", shipped.variants[2].plant);
+  CHECK_FALSE(shipped.variants[2].bounded);
+  CHECK_EQUAL("delay +1", shipped.variants[4].plant);
+  CHECK_FALSE(shipped.variants[4].bounded);
+  c.margins = {2.5, 2, 2.5};
+  const TuneResult robust = tune(c);
+  const CandidateScore wide = score_table(c, robust.table, scoring);
+  for (const VariantScore& v : wide.variants) {
+    if (!v.bounded) FAIL(("tuned with wide margins, not bounded on " + v.plant).c_str());
+  }
+  for (const GroupResult& g : robust.groups) CHECK_TRUE(g.margins.crossover_hz < 8);
+  // The price: on the nominal plant the held-out moves end further from their targets than the shipped
+  // table's (largest final error, translation).
+  CHECK_TRUE(wide.variants[0].final_max(0) > 2 * shipped.variants[0].final_max(0));
+}

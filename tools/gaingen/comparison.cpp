@@ -141,6 +141,12 @@ CandidateScore score_candidate(const Candidate& cand, const TuneResult& tuned, c
   return out;
 }
 
+CandidateScore score_table(TuneConfig config, const GainTable& table, const Scenario& scoring) {
+  config.controller = ControllerKind::Mpc;
+  config.law = table.axis[0].row.law;
+  return score_candidate(Candidate{"table", "a gain table", config}, TuneResult{table, {}, {}, 0}, scoring);
+}
+
 std::vector<CandidateScore> compare_controllers(const TuneConfig& base, const Scenario& scoring, long budget) {
   if (std::fabs(scoring.ts - base.scenario.ts) > 1e-9 * base.scenario.ts)
     throw std::invalid_argument(scoring.source + " runs at another period than " + base.scenario.source);

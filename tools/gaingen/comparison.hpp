@@ -70,6 +70,10 @@ struct CandidateScore {
 /// with the tuning scenario's platform, plant, period and settle, on every plant variant.
 CandidateScore score_candidate(const Candidate& c, const TuneResult& tuned, const Scenario& scoring);
 
+/// A table already made (a tuning file's `table`, e.g. the firmware's) scored like a candidate: the MPC
+/// with the law of its rows, in `config`'s scenario, on `scoring`'s moves and plant_variants().
+CandidateScore score_table(TuneConfig config, const GainTable& table, const Scenario& scoring);
+
 /// Tunes every candidate (`budget` evaluations per gain group, 0: the file's) and scores it.
 std::vector<CandidateScore> compare_controllers(const TuneConfig& base, const Scenario& scoring, long budget = 0);
 
