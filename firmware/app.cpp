@@ -83,8 +83,11 @@ bool App::check_image() {
     return false;
   }
   GainTable table;
-  gain_error_ = image_.gain_table == nullptr ? GainTableError::BadSize
-                                             : parse_gain_table(image_.gain_table, image_.gain_table_bytes, &table);
+  int axis = -1;
+  gain_error_ = image_.gain_table == nullptr
+                    ? GainTableError::BadSize
+                    : parse_gain_table(image_.gain_table, image_.gain_table_bytes, &table, &axis);
+  gain_axis_ = int8_t(axis);
   if (gain_error_ != GainTableError::None) {
     boot_error_ = BootError::GainTableInvalid;
     return false;
@@ -283,7 +286,10 @@ void App::log_transitions() {
   e.to = to_string(t.to);
   e.reason = to_string(t.reason);
   if (boot_error_ == BootError::GainTableInvalid) {  // why the table was refused (an old version: regenerate it)
-    e.detail_name = "gain_table";
+    // Which axis record, when it is one: "gain_table.roll: its rows do not stabilise …".
+    static const char* const where[7] = {"gain_table",      "gain_table.x",     "gain_table.y",  "gain_table.z",
+                                         "gain_table.roll", "gain_table.pitch", "gain_table.yaw"};
+    e.detail_name = where[gain_axis_ >= 0 && gain_axis_ < 6 ? gain_axis_ + 1 : 0];
     e.detail = to_string(gain_error_);
   } else if (boot_error_ != BootError::None) {
     e.detail_name = "boot";

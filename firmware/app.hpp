@@ -91,6 +91,9 @@ class App {
   FirmwareConfigError config_error() const { return config_error_; }
   ConfigBlockError config_block_error() const { return image_.config_block; }
   GainTableError gain_table_error() const { return gain_error_; }
+  /// The axis record (0..5: x, y, z, roll, pitch, yaw) the gain table was refused for, −1 for the table's
+  /// own errors (size, header, CRC) or none; the boot log line names it ("gain_table.roll: …").
+  int gain_table_axis() const { return gain_axis_; }
   ControllerKind controller() const { return motion_.controller(); }
   bool streaming() const { return motion_.streaming(); }
   bool in_position() const { return motion_.in_position(); }
@@ -133,6 +136,7 @@ class App {
   BootError boot_error_ = BootError::None;
   FirmwareConfigError config_error_ = FirmwareConfigError::None;
   GainTableError gain_error_ = GainTableError::None;
+  int8_t gain_axis_ = -1;
 
   // Cycle bookkeeping.
   CycleStatistics timing_;  ///< cycles, overruns, period and compute times (the rest comes from the parts)

@@ -1,5 +1,7 @@
 #include "tools/gaingen/gain_table_io.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -58,6 +60,61 @@ GainTable remake_gain_table(const GainTable& table, double ts, int horizon) {
   return make_gain_table(ts, weights, costs);
 }
 
+std::string gain_rows_mismatch(const GainTable& table) {
+  for (int i = 0; i < 6; ++i) {
+    const AxisGains& a = table.axis[i];
+    const std::string name = gain_axis_name(i);
+    if (a.row.horizon < 1 || a.row.horizon > kMpcMaxHorizon)
+      return name + ": horizon " + std::to_string(a.row.horizon) + " outside 1.." + std::to_string(kMpcMaxHorizon);
+    MpcWeights w;
+    w.p[0] = a.p[0];
+    w.p[1] = a.p[1];
+    w.q[0] = a.q[0];
+    w.q[1] = a.q[1];
+    w.r = a.r;
+    w.i = a.i;
+    w.tau = a.tau;
+    w.law = a.row.law;
+    w.horizon = a.row.horizon;
+    MpcGains g;
+    try {
+      g = compute_mpc_gains(double(a.ts), w);
+    } catch (const std::invalid_argument& x) {
+      return name + ": its weights give no gain rows: " + x.what();
+    }
+    // The stored gains and the recomputed ones, in the order of the table, and each one's kind.
+    struct Gain {
+      std::string label;
+      double stored, recomputed;
+      int kind;  // 0: on positions, 1: on velocities, 2: Ki
+    };
+    std::vector<Gain> gains = {{"Kx[0]", a.row.kx[0], g.kx[0], 0},
+                               {"Kx[1]", a.row.kx[1], g.kx[1], 1},
+                               {"Kc", a.row.kc, g.kc, 1},
+                               {"Ki", a.row.ki, g.ki, 2}};
+    for (int k = 0; k < kMpcMaxReference; ++k) {
+      const double recomputed = size_t(k) < g.kr.size() ? g.kr[size_t(k)] : 0.0;
+      gains.push_back({"Kr[" + std::to_string(k) + "]", a.row.kr[k], recomputed, k % 2});
+    }
+    double scale[3] = {0, 0, 0};
+    for (const Gain& x : gains) scale[x.kind] = std::max({scale[x.kind], std::fabs(x.stored), std::fabs(x.recomputed)});
+    for (const Gain& x : gains) {
+      const double difference = std::fabs(x.stored - x.recomputed);
+      if (difference <= kRowRecomputeTolerance * scale[x.kind]) continue;
+      char text[400];
+      std::snprintf(text, sizeof text,
+                    "%s: %s is %.9g, its weights give %.9g (law %s, N %d, ts %g s, P %g %g, Q %g %g, R %g, I %g, "
+                    "tau %g s; tolerance %g of the largest gain of its kind, %.9g): the rows were not made from "
+                    "the stored weights",
+                    name.c_str(), x.label.c_str(), x.stored, x.recomputed, to_string(a.row.law), a.row.horizon,
+                    double(a.ts), double(a.p[0]), double(a.p[1]), double(a.q[0]), double(a.q[1]), double(a.r),
+                    double(a.i), double(a.tau), kRowRecomputeTolerance, scale[x.kind]);
+      return text;
+    }
+  }
+  return "";
+}
+
 std::vector<uint8_t> serialize(const GainTable& table) {
   std::vector<uint8_t> bytes(kGainTableBytes);
   serialize_gain_table(table, bytes.data(), bytes.size());
@@ -86,6 +143,13 @@ std::string gain_table_header(const GainTable& t, const std::vector<uint8_t>& by
   o << "#pragma once\n\n#include <cstdint>\n\nnamespace " << ns << " {\n\n"
     << cpp_byte_array("kGainTableBlob", bytes) << "\n}  // namespace " << ns << "\n";
   return o.str();
+}
+
+GainTable load_checked_gain_table(const std::string& path) {
+  const GainTable t = load_gain_table(path);
+  const std::string mismatch = gain_rows_mismatch(t);
+  if (!mismatch.empty()) throw ConfigError(path + ": the rows are not the ones its weights give: " + mismatch);
+  return t;
 }
 
 }  // namespace sixdof

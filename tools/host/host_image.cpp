@@ -72,8 +72,11 @@ void build_host_image(const HostImageOptions& o, HostImage* out) {
   }
   const std::string gains_name = o.gains_path.empty() ? "the compiled-in gain table" : o.gains_path;
   GainTable table;
-  const GainTableError g = parse_gain_table(out->gain_table.data(), out->gain_table.size(), &table);
-  if (g != GainTableError::None) throw ImageError(gains_name + ": gain table refused: " + to_string(g));
+  int axis = -1;
+  const GainTableError g = parse_gain_table(out->gain_table.data(), out->gain_table.size(), &table, &axis);
+  if (g != GainTableError::None)
+    throw ImageError(gains_name + ": gain table refused: " + (axis >= 0 ? std::string(gain_axis_name(axis)) + ": " : "") +
+                     to_string(g));
   if (std::fabs(table.axis[0].ts - image.config.ts) > 1e-5f * image.config.ts) {
     try {
       out->gain_table = serialize(remake_gain_table(table, image.config.ts));
@@ -81,6 +84,12 @@ void build_host_image(const HostImageOptions& o, HostImage* out) {
       throw ImageError(gains_name + ": its weights give no gain rows at ts = " + std::to_string(image.config.ts) +
                        " s: " + x.what());
     }
+    // The recomputed rows as the firmware will check them: refused here with the axis, not at boot.
+    GainTable remade;
+    const GainTableError r = parse_gain_table(out->gain_table.data(), out->gain_table.size(), &remade, &axis);
+    if (r != GainTableError::None)
+      throw ImageError(gains_name + ": its rows recomputed for ts = " + std::to_string(image.config.ts) +
+                       " s are refused: " + (axis >= 0 ? std::string(gain_axis_name(axis)) + ": " : "") + to_string(r));
     std::ostringstream note;
     note << "gain rows recomputed for ts = " << image.config.ts << " s from the weights and horizons of "
          << gains_name << " (computed for ts = " << table.axis[0].ts << " s)";
