@@ -1,6 +1,7 @@
 // The firmware configuration generator (tools/configgen): the generated header is what it makes of
 // default.toml, and broken drive and control sections of a platform file are refused.
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -58,8 +59,9 @@ TEST(FirmwareConfig, CheckedInBlockIsWhatTheGeneratorProduces) {
   //   build/host/tools/sixdof-configgen --out firmware/generated/firmware_config.hpp
   //       --block firmware/generated/config_block.bin
   const std::vector<uint8_t> produced = config_block(firmware_config(test::default_config()));
-  const std::vector<uint8_t> stored =
-      read_binary(std::string(SIXDOF_SOURCE_DIR) + "/firmware/generated/config_block.bin");
+  const std::string file =
+      read_input_file(std::string(SIXDOF_SOURCE_DIR) + "/firmware/generated/config_block.bin", 1 << 16, "a block");
+  const std::vector<uint8_t> stored(file.begin(), file.end());
   CHECK_EQUAL(kConfigBlockBytes, produced.size());
   CHECK_EQUAL(produced.size(), stored.size());
   CHECK_TRUE(stored == produced);
@@ -83,18 +85,57 @@ TEST(FirmwareConfig, BrokenDriveAndControlSectionsAreRefused) {
   STRCMP_CONTAINS(
       "[drives] node_ids: must be distinct",
       error_of(test::replaced(ok, "node_ids = [1, 2, 3, 4, 5, 6]", "node_ids = [1, 2, 3, 4, 5, 1]")).c_str());
-  STRCMP_CONTAINS("[drives] node_ids: must be integers from 1 to 127",
+  STRCMP_CONTAINS("[drives] node_ids[0]: must be an integer (write 3, not 3.0), not 1.5",
                   error_of(test::replaced(ok, "node_ids = [1, 2,", "node_ids = [1.5, 2,")).c_str());
-  STRCMP_CONTAINS("[control] bitrate: must be an integer",
+  STRCMP_CONTAINS("[drives] node_ids[0]: must be an integer (write 3, not 3.0), not 1",
+                  error_of(test::replaced(ok, "node_ids = [1, 2,", "node_ids = [1.0, 2,")).c_str());
+  STRCMP_CONTAINS("[control] bitrate: must be from 10000 to 1000000, not 5000000",
                   error_of(test::replaced(ok, "bitrate = 1000000", "bitrate = 5000000")).c_str());
-  STRCMP_CONTAINS("[control] ts: must be positive", error_of(test::replaced(ok, "ts = 0.004", "ts = 0")).c_str());
-  STRCMP_CONTAINS("[drives] tpdo_missing_cycles: must be an integer from 1 to 100",
+  STRCMP_CONTAINS("[control] ts: must be from 0.0001 to 1 s, not 0",
+                  error_of(test::replaced(ok, "ts = 0.004", "ts = 0")).c_str());
+  STRCMP_CONTAINS("[drives] tpdo_missing_cycles: must be from 1 to 100, not 0",
                   error_of(test::replaced(ok, "tpdo_missing_cycles = 2", "tpdo_missing_cycles = 0")).c_str());
-  STRCMP_CONTAINS("[drives] tpdo_missing_cycles: must be an integer from 1 to 100",
+  STRCMP_CONTAINS("[drives] tpdo_missing_cycles: must be from 1 to 100, not 101",
                   error_of(test::replaced(ok, "tpdo_missing_cycles = 2", "tpdo_missing_cycles = 101")).c_str());
+  STRCMP_CONTAINS("[drives] tpdo_missing_cycles: must be an integer (write 3, not 3.0), not 2",
+                  error_of(test::replaced(ok, "tpdo_missing_cycles = 2", "tpdo_missing_cycles = 2.0")).c_str());
+  // A bus-load limit above the whole bus admitted 343 % once.
+  STRCMP_CONTAINS("[control] bus_load_limit: must be from 0.01 to 1 (1 = the whole bus), not 10",
+                  error_of(test::replaced(ok, "bus_load_limit = 0.5", "bus_load_limit = 10")).c_str());
   // A value in range reaches the firmware's configuration and the drive master's.
   const test::ScratchFile loose(test::replaced(ok, "tpdo_missing_cycles = 2", "tpdo_missing_cycles = 40"));
   const FirmwareConfig c = firmware_config(load_platform_config(loose.path()));
   CHECK_EQUAL(40, c.tpdo_missing_cycles);
   CHECK_EQUAL(40, drive_master_config(c).tpdo_missing_cycles);
+}
+
+TEST(FirmwareConfig, EveryValueAtTheEndOfItsRangeIsAFiniteFloat) {
+  // The firmware stores these as float: 1e308 would be inf there. At the ends of their documented ranges
+  // the platform file's values still convert to finite floats that the firmware accepts.
+  std::string top = test::default_config_text();
+  for (const auto& [from, to] :
+       std::vector<std::pair<std::string, std::string>>{{"max_velocity = [0.30,", "max_velocity = [100,"},
+                                                        {"max_acceleration = [2.0,", "max_acceleration = [1e4,"},
+                                                        {"max_jerk = [20.0,", "max_jerk = [1e6,"},
+                                                        {"max_leg_velocity = 0.35", "max_leg_velocity = 100"},
+                                                        {"counts_per_metre = [1e6,", "counts_per_metre = [1e9,"},
+                                                        {"pi_kp = [70.0,", "pi_kp = [1e4,"},
+                                                        {"pi_ki = [5.0,", "pi_ki = [1e6,"},
+                                                        {"max_condition = 200", "max_condition = 1e7"},
+                                                        {"bus_load_limit = 0.5", "bus_load_limit = 1"},
+                                                        {"homing_speed = 0.2", "homing_speed = 1"}}) {
+    CHECK_TRUE(top.find(from) != std::string::npos);
+    top = test::replaced(top, from, to);
+  }
+  const test::ScratchFile f(top);
+  const FirmwareConfig c = firmware_config(load_platform_config(f.path()));
+  CHECK_TRUE(validate(c) == FirmwareConfigError::None);
+  const float* values[] = {c.max_velocity, c.max_acceleration, c.max_jerk, c.counts_per_metre, c.pi_kp, c.pi_ki};
+  for (const float* v : values) {
+    for (int i = 0; i < 6; ++i) CHECK_TRUE(std::isfinite(v[i]) && v[i] > 0);
+  }
+  DOUBLES_EQUAL(1e6, c.max_jerk[0], 0);
+  DOUBLES_EQUAL(1e7, c.max_condition, 0);
+  DOUBLES_EQUAL(1e9, c.counts_per_metre[0], 0);
+  CHECK_TRUE(std::isfinite(c.max_leg_velocity) && std::isfinite(bus_load(c)));
 }

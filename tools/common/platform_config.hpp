@@ -3,10 +3,13 @@
 #pragma once
 
 #include <array>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
 #include "platform/geometry.hpp"
+#include "tools/common/readable.hpp"
+#include "platform/mpr_seed.hpp"
 
 namespace sixdof {
 
@@ -15,6 +18,7 @@ class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
 
 /// The poses the controller accepts: a box about home, intersected with the
 /// reachable set (every IK limit met) and the well-conditioned set (platform/workspace.hpp).
@@ -32,6 +36,16 @@ struct MprSettings {
   int samples = 4000;
   uint64_t seed = 1;
 };
+
+/// Bounds of [mpr] samples: the fit draws this many workspace poses and validates on as many more, and its
+/// least-squares matrix has samples × terms entries (100000 × 210 at degree 4: 168 MB, seconds of QR).
+constexpr int kMprMinSamples = 100, kMprMaxSamples = 100000;
+/// Fitting poses per polynomial term a fit needs at least (degree 3: 420 samples, degree 4: 1050).
+constexpr int kMprSamplesPerTerm = 5;
+constexpr int mpr_min_samples(int degree) {
+  return kMprSamplesPerTerm * mpr_term_count(degree) > kMprMinSamples ? kMprSamplesPerTerm * mpr_term_count(degree)
+                                                                       : kMprMinSamples;
+}
 
 /// The leg drives: CANopen node-ids and the counts ↔ metres scaling (leg i is drive i).
 struct DrivesConfig {

@@ -6,11 +6,12 @@
 //   sixdof-configgen --config my_platform.toml --block my_platform.bin
 #include <CLI/CLI.hpp>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
 
-#include "tools/common/byte_files.hpp"
-#include "tools/common/parse_command_line.hpp"
+#include "tools/common/output_file.hpp"
+#include "tools/common/tool_main.hpp"
 #include "tools/configgen/firmware_config_io.hpp"
 
 using namespace sixdof;
@@ -19,36 +20,33 @@ int main(int argc, char** argv) {
   CLI::App app{"sixdof-configgen: the firmware configuration header and block from a platform file",
                "sixdof-configgen"};
   std::string config_path = default_config_path(), out, block;
-  app.add_option("--config", config_path, "platform TOML")->check(CLI::ExistingFile);
+  app.add_option("--config", config_path, "platform TOML");  // its reader says what is wrong with it
   app.add_option("--out", out, "header to write (firmware/generated/firmware_config.hpp)");
   app.add_option("--block", block, "configuration block to write (firmware/generated/config_block.bin)");
-  int exit_code = 0;
-  if (!parse_command_line(app, argc, argv, &exit_code)) return exit_code;
-  if (out.empty() && block.empty()) {
-    std::cerr << "sixdof-configgen: nothing to write: give --out, --block or both\n";
-    return 2;
-  }
-  try {
+  return run_tool(app, argc, argv, [&] {
+    if (out.empty() && block.empty()) throw ConfigError("nothing to write: give --out, --block or both");
     const FirmwareConfig c = firmware_config(load_platform_config(config_path));
     const FirmwareConfigError e = validate(c);
     if (e != FirmwareConfigError::None) {
-      std::cerr << "sixdof-configgen: " << config_path << ": " << to_string(e);
+      std::string why = config_path + ": " + to_string(e);
       if (e == FirmwareConfigError::BusOverload)
-        std::cerr << " (" << 100 * bus_load(c) << " % at ts = " << c.ts << " s, limit " << 100 * c.bus_load_limit
-                  << " %)";
-      std::cerr << "\n";
-      return 2;
+        why = config_path + ": [control] bus_load_limit: " + to_string(e) + " (" + readable(100 * bus_load(c)) +
+              " % at ts = " + readable(c.ts) + " s, limit " + readable(100 * c.bus_load_limit) + " %)";
+      throw ConfigError(why);
     }
-    if (!out.empty()) {
-      std::ofstream f(out);
-      f << firmware_config_header(c, std::filesystem::path(config_path).filename().string());
-      if (!f) throw std::runtime_error(out + ": cannot write");
+    check_distinct_files({{"--config", config_path}, {"--out", out}, {"--block", block}});
+    // Both outputs are opened before either is written, and each replaces its file only when complete.
+    std::unique_ptr<OutputFile> header, bin;
+    if (!out.empty()) header = std::make_unique<OutputFile>(out);
+    if (!block.empty()) bin = std::make_unique<OutputFile>(block);
+    if (header) *header << firmware_config_header(c, std::filesystem::path(config_path).filename().string());
+    if (bin) {
+      const std::vector<uint8_t> bytes = config_block(c);
+      *bin << std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size());
     }
-    if (!block.empty()) write_binary(block, config_block(c));
-    std::cout << "{\"out\":\"" << out << "\",\"block\":\"" << block << "\",\"bus_load\":" << bus_load(c) << "}\n";
-  } catch (const std::exception& e) {
-    std::cerr << "sixdof-configgen: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+    if (header) header->commit();
+    if (bin) bin->commit();
+    std::cout << nlohmann::json{{"out", out}, {"block", block}, {"bus_load", bus_load(c)}}.dump() << "\n";
+    return kExitDone;
+  });
 }

@@ -155,11 +155,10 @@ void run_poor_seed_bench(const PlatformConfig& config, std::ostream& out) {
   const Geometry<double> irregular = irregular_geometry(config.geometry, rng);
   for (const Geometry<double>* g : {&config.geometry, &irregular}) {
     std::vector<Case> cases;
-    for (int tries = 0; int(cases.size()) < kPoses && tries < 100 * kPoses; ++tries) {
-      const WorkspaceSample<double> w = sample_workspace_pose(*g, config.workspace.half_range, rng);
-      if (!w.found) continue;
-      Case c{w.pose, inverse_kinematics(*g, w.pose).lengths, w.pose, w.pose, w.pose};
-      cases.push_back(c);
+    WorkspaceSampler sampler(config, *g, rng);  // bounded: see kWorkspaceMinYield
+    for (int k = 0; k < kPoses; ++k) {
+      const Vector6<double> pose = sampler.next();
+      cases.push_back(Case{pose, inverse_kinematics(*g, pose).lengths, pose, pose, pose});
     }
     for (double spread : {1.0, 3.0})
       poor_seed_table(*g, config.workspace.half_range, g == &irregular ? "irregular 6-6 (seed 77)" : "default",
@@ -173,8 +172,9 @@ void run_kin_bench(const PlatformConfig& config, int repeats, std::ostream& out)
   seed.load(fit.table());
   Rng rng(2024);
   std::vector<Case> cases(kPoses);
+  WorkspaceSampler sampler(config, rng);
   for (Case& c : cases) {
-    c.pose = sample_workspace_pose(config, rng);
+    c.pose = sampler.next();
     c.lengths = inverse_kinematics(config.geometry, c.pose).lengths;
     c.mpr = seed(c.lengths);
     c.home = config.geometry.home;
