@@ -58,11 +58,12 @@ sixdof_add_cpputest(unit_stm32f4_bxcan LABEL unit
 
 # ---- host-tool suites ------------------------------------------------------------------------------
 
-# The platform-file reader and the MPR fitter (tools/common).
+# The platform-file reader, the MPR fitter and the outputs (tools/common).
 sixdof_add_cpputest(unit_tools_common LABEL unit
   SOURCES
     unit/test_platform_config.cpp
     unit/test_mpr_fit.cpp
+    unit/test_output_file.cpp
   LIBS sixdof_tools_common)
 
 sixdof_add_cpputest(unit_tools_kin LABEL unit
@@ -146,6 +147,18 @@ foreach(runner IN LISTS core_runners)
                           "Core suites use tests/support/default_platform.hpp; tool tests belong in a unit_tools_* runner.")
     endif()
   endforeach()
+endforeach()
+
+# ---- the host tools under bad input (tests/tools/bad_input.py; README "Exit codes") -----------------
+# One test per case file: the tools as processes, their exit codes, messages and untouched outputs.
+file(GLOB bad_input_cases CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/cases_*.py)
+foreach(file ${bad_input_cases})
+  get_filename_component(area ${file} NAME_WE)
+  string(REPLACE "cases_" "" area ${area})
+  add_test(NAME tools_bad_input_${area}
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/bad_input.py
+      --tools $<TARGET_FILE_DIR:sixdof-gaingen> --source ${PROJECT_SOURCE_DIR} ${file})
+  set_tests_properties(tools_bad_input_${area} PROPERTIES LABELS unit TIMEOUT 900)
 endforeach()
 
 # ---- system tests (tests/system/README.md) ---------------------------------------------------------

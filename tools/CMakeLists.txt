@@ -2,7 +2,8 @@
 add_library(sixdof_tools_common STATIC
   common/platform_config.cpp
   common/mpr_fit.cpp
-  common/byte_files.cpp)
+  common/byte_files.cpp
+  common/output_file.cpp)
 target_link_libraries(sixdof_tools_common PUBLIC sixdof_platform tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 target_compile_definitions(sixdof_tools_common PUBLIC
   SIXDOF_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/default.toml")
@@ -26,7 +27,7 @@ target_link_libraries(sixdof_closed_loop PUBLIC sixdof_tools_common sixdof_sim s
 sixdof_warnings(sixdof_closed_loop)
 
 add_executable(sixdof-sim sim/main.cpp)
-target_link_libraries(sixdof-sim PRIVATE sixdof_closed_loop CLI11::CLI11)
+target_link_libraries(sixdof-sim PRIVATE sixdof_gaingen CLI11::CLI11)
 sixdof_warnings(sixdof-sim)
 
 # MPC gain rows, gain tables and the ADE tuner.

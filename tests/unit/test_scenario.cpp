@@ -72,16 +72,16 @@ TEST(Scenario, BrokenScenariosAreRefused) {
   CHECK_EQUAL(std::string(""), scenario_error(ok));
   STRCMP_CONTAINS("[scenario] controller: must be one of mpc, pi, not 'lqr'",
                   scenario_error(replaced(ok, "controller = \"mpc\"", "controller = \"lqr\"")).c_str());
-  STRCMP_CONTAINS("[scenario] ts: must be positive", scenario_error(replaced(ok, "ts = 0.1 ", "ts = -0.1 ")).c_str());
+  STRCMP_CONTAINS("[scenario] ts: must be from 0.0001 to 1 s, not -0.1", scenario_error(replaced(ok, "ts = 0.1 ", "ts = -0.1 ")).c_str());
   STRCMP_CONTAINS("[[move]] 1: the target pose is not reachable",
                   scenario_error(replaced(ok, "offset = [0.060,", "offset = [0.600,")).c_str());
   STRCMP_CONTAINS("[[move]] 1 offset: must have 6 numbers, has 5",
                   scenario_error(replaced(ok, "0.10, -0.08, 0.12]", "0.10, -0.08]")).c_str());
-  STRCMP_CONTAINS("[pi]: kp must be positive", scenario_error(replaced(ok, "kp = [8.0,", "kp = [0.0,")).c_str());
+  STRCMP_CONTAINS("[pi]: kp must be from 0 to 10000 1/s (not 0)", scenario_error(replaced(ok, "kp = [8.0,", "kp = [0.0,")).c_str());
   STRCMP_CONTAINS("[scenario]: unknown key 'tss'", scenario_error(replaced(ok, "ts = 0.1 ", "tss = 0.1 ")).c_str());
   const size_t move = ok.find("[[move]]");
   STRCMP_CONTAINS("at least one move is needed", scenario_error(ok.substr(0, move)).c_str());
-  STRCMP_CONTAINS("missing.toml: File could not be opened",
+  STRCMP_CONTAINS("[scenario] platform: " SIXDOF_SOURCE_DIR "/firmware/config/missing.toml: cannot open",
                   scenario_error(replaced(ok, "default.toml\"", "missing.toml\"")).c_str());
 }
 
@@ -119,7 +119,7 @@ TEST(Scenario, BrokenTuningFilesAreRefused) {
   CHECK_EQUAL(std::string(""), error_of(ok));
   STRCMP_CONTAINS("[tuning] strategy: must be one of paper, lshade",
                   error_of(replaced(ok, "strategy = \"lshade\"", "strategy = \"cmaes\"")).c_str());
-  STRCMP_CONTAINS("[tuning.bounds] R: must be [low, high] with 0 < low <= high",
+  STRCMP_CONTAINS("[tuning.bounds] R: must be [low, high] with 1e-12 <= low <= high <= 1e+18, not [0, 100]",
                   error_of(replaced(ok, "R  = [1e-4, 1e2]", "R  = [0, 1e2]")).c_str());
   STRCMP_CONTAINS("[tuning.bounds] N: must be integers",
                   error_of(replaced(ok, "N  = [2, 6]", "N  = [2, 40]")).c_str());
@@ -127,11 +127,11 @@ TEST(Scenario, BrokenTuningFilesAreRefused) {
                   error_of(replaced(ok, "N  = [2, 6]", "N  = [1, 6]")).c_str());
   STRCMP_CONTAINS("[tuning.bounds] I: missing",
                   error_of(replaced(ok, "I  = [1e3, 1e13]", "")).c_str());
-  STRCMP_CONTAINS("[tuning.bounds] I: must be [low, high] with 0 < low <= high",
+  STRCMP_CONTAINS("[tuning.bounds] I: must be [low, high] with 1e-12 <= low <= high",
                   error_of(replaced(ok, "I  = [1e3, 1e13]", "I  = [1e3, 1e2]")).c_str());
   // The paper's law ignores I (the demo's comparison tunes the offset-free law from the same file).
   CHECK_EQUAL(std::string(""), error_of(replaced(ok, "law = \"offset_free\"", "law = \"paper\"")));
-  STRCMP_CONTAINS("[tuning.bounds] kp: must be [low, high] with 0 < low <= high",
+  STRCMP_CONTAINS("[tuning.bounds] kp: must be [low, high] with 1e-12 <= low <= high",
                   error_of(replaced(ok, "kp = [1e-1, 1e3]", "kp = [10, 1]")).c_str());
   STRCMP_CONTAINS("[tuning] law: must be one of paper, offset_free",
                   error_of(replaced(ok, "law = \"offset_free\"", "law = \"pid\"")).c_str());
@@ -143,8 +143,8 @@ TEST(Scenario, BrokenTuningFilesAreRefused) {
       replaced(ok, "threads = 0 ", "header_namespace = \"sixdof::generated::paper\"\nthreads = 0 ");
   CHECK_EQUAL(std::string(""), error_of(named));
   CHECK_TRUE(load_tune_config(test::ScratchFile(named).path()).header_namespace == "sixdof::generated::paper");
-  STRCMP_CONTAINS("[tuning] header_namespace: must be C++ identifiers joined by '::'",
-                  error_of(replaced(named, "generated::paper", "generated:paper")).c_str());
-  STRCMP_CONTAINS("[tuning] header_namespace: must be C++ identifiers joined by '::'",
-                  error_of(replaced(named, "generated::paper", "generated::2")).c_str());
+  for (const char* bad : {"generated:paper", "generated::2", "generated::class", "generated::__x", "_Generated"}) {
+    STRCMP_CONTAINS("[tuning] header_namespace: must be C++ identifiers (not keywords or reserved names)",
+                    error_of(replaced(named, "generated::paper", bad)).c_str());
+  }
 }

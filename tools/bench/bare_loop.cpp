@@ -7,7 +7,7 @@
 
 #include "ports/linux/monotonic_clock.hpp"
 #include "ports/linux/periodic_loop.hpp"
-#include "tools/common/parse_command_line.hpp"
+#include "tools/common/tool_main.hpp"
 
 using namespace sixdof;
 using namespace sixdof::linux_port;

@@ -3,19 +3,43 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
-#include <stdexcept>
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "tools/common/output_file.hpp"
+#include "tools/common/platform_config.hpp"
 
 namespace sixdof {
 
 void write_binary(const std::string& path, const std::vector<uint8_t>& bytes) {
-  std::ofstream f(path, std::ios::binary);
-  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-  if (!f) throw std::runtime_error(path + ": cannot write");
+  write_file(path, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
 }
 
-std::vector<uint8_t> read_binary(const std::string& path) {
+std::string read_input_file(const std::string& path, size_t max_bytes, const char* what) {
+  if (path.empty()) throw ConfigError(std::string(what) + " needs a name");
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) throw ConfigError(path + ": cannot open: " + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw ConfigError(path + ": is a directory, not " + what);
+  if (!S_ISREG(st.st_mode) && path != "/dev/null")
+    throw ConfigError(path + ": is not a regular file (a pipe or a device): give " + what);
   std::ifstream f(path, std::ios::binary);
-  return std::vector<uint8_t>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  if (!f) throw ConfigError(path + ": cannot open: " + std::strerror(errno));
+  std::string text;
+  char buffer[65536];
+  while (f && text.size() <= max_bytes) {
+    f.read(buffer, sizeof buffer);
+    text.append(buffer, size_t(f.gcount()));
+  }
+  if (f.bad()) throw ConfigError(path + ": cannot read: " + std::strerror(errno));
+  if (text.size() > max_bytes)
+    throw ConfigError(path + ": is larger than " +
+                      (max_bytes % (1u << 20) == 0 ? std::to_string(max_bytes >> 20) + " MiB"
+                                                   : std::to_string(max_bytes) + " bytes") +
+                      ": not " + what);
+  return text;
 }
 
 std::string cpp_byte_array(const std::string& name, const std::vector<uint8_t>& bytes) {

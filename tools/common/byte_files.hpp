@@ -8,10 +8,12 @@
 
 namespace sixdof {
 
-/// Writes bytes to path; throws std::runtime_error if it cannot.
+/// Writes bytes to path as an OutputFile (complete or not at all); throws ConfigError if it cannot.
 void write_binary(const std::string& path, const std::vector<uint8_t>& bytes);
-/// The file's bytes (empty if it cannot be read).
-std::vector<uint8_t> read_binary(const std::string& path);
+/// An input file's bytes, at most `max_bytes` of them; `what` names what it should be ("a TOML file").
+/// Throws ConfigError("PATH: reason") for a missing or unreadable file, a directory, a pipe, socket or
+/// device (which could block for ever or never end; /dev/null reads as empty) or a larger file.
+std::string read_input_file(const std::string& path, size_t max_bytes, const char* what);
 /// `inline constexpr uint8_t <name>[<size>] = {...};`, 16 bytes a line, and a newline.
 std::string cpp_byte_array(const std::string& name, const std::vector<uint8_t>& bytes);
 

@@ -60,6 +60,8 @@ class TomlReader {
     if (n == nullptr) fail(key_name(table, key), "missing");
     const auto v = n->value<std::string>();
     if (!v || !n->is_string()) fail(key_name(table, key), "must be a string");
+    // A NUL would cut a path short at the system call: another file than the one written.
+    if (v->find('\0') != std::string::npos) fail(key_name(table, key), "must not contain a NUL character (\\u0000)");
     if (choices.size() == 0) return *v;
     std::string list;
     for (const char* c : choices) {
@@ -85,6 +87,30 @@ class TomlReader {
     const double v = number(t, table, key);
     if (!(v > 0)) fail(key_name(table, key), "must be positive");
     return v;
+  }
+
+  /// A number from `lo` to `hi` (`unit` for the message).
+  double number_in(const toml::table& t, const char* table, const char* key, double lo, double hi,
+                   const char* unit = "") const {
+    const double v = number(t, table, key);
+    if (!(v >= lo && v <= hi))
+      fail(key_name(table, key), "must be from " + readable(lo) + " to " + readable(hi) + (*unit ? " " : "") + unit +
+                                     ", not " + readable(v));
+    return v;
+  }
+
+  /// An integer key: a TOML integer from `lo` to `hi`. A float is refused even when it is whole (3.0):
+  /// TOML tells the two apart, and a count is not a measurement.
+  long integer(const toml::table& t, const char* table, const char* key, long lo, long hi) const {
+    const std::string where = key_name(table, key);
+    const toml::node* n = t.get(key);
+    if (n == nullptr) fail(where, "missing");
+    if (n->is_floating_point()) fail(where, "must be an integer (write 3, not 3.0), not " + readable(*n->value<double>()));
+    const auto v = n->value<int64_t>();
+    if (!n->is_integer() || !v) fail(where, "must be an integer");
+    if (*v < lo || *v > hi)
+      fail(where, "must be from " + std::to_string(lo) + " to " + std::to_string(hi) + ", not " + std::to_string(*v));
+    return long(*v);
   }
 
   template <size_t N>

@@ -16,7 +16,7 @@
 #include "ports/linux/monotonic_clock.hpp"
 #include "ports/linux/periodic_loop.hpp"
 #include "ports/linux/socketcan_bus.hpp"
-#include "tools/common/parse_command_line.hpp"
+#include "tools/common/tool_main.hpp"
 #include "tools/ctl/client.hpp"
 
 using namespace sixdof;

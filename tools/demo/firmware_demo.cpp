@@ -7,7 +7,7 @@
 // the time to detection, the state, the reason and the stop are measured.
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <sstream>
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -16,6 +16,7 @@
 #include "firmware/app.hpp"
 #include "firmware/canopen.hpp"
 #include "firmware/default_image.hpp"
+#include "tools/common/output_file.hpp"
 #include "tools/demo/demos.hpp"
 #include "tools/rig/firmware_rig.hpp"
 
@@ -93,7 +94,7 @@ MoveFigures run_move(FirmwareRig& rig, const Vector6<double>& target, uint8_t id
 }
 
 void write_csv(const std::string& path, const std::vector<sim::TelemetryRow>& rows, double from, double to) {
-  std::ofstream o(path);
+  std::ostringstream o;
   o << "t";
   for (const char* k : {"ref", "act"})
     for (int i = 0; i < 6; ++i) o << "," << k << "_" << axis_name(i);
@@ -106,6 +107,7 @@ void write_csv(const std::string& path, const std::vector<sim::TelemetryRow>& ro
     for (float v : r.actual) o << "," << v;
     o << "\n";
   }
+  write_file(path, o.str());
 }
 
 struct FaultCase {
@@ -247,7 +249,7 @@ int run_firmware_demo(const std::string& out) {
   std::printf("every fault latched, stopped the legs and commanded no motion afterwards: %s\n",
               all_safe ? "yes" : "NO");
   result["faults"] = table;
-  std::ofstream(out + "/firmware.json") << result.dump(2) << "\n";
+  write_file(out + "/firmware.json", result.dump(2) + "\n");
   std::printf("\nwrote %s/{firmware.json,firmware_mpc.csv,firmware_pi.csv}\n", out.c_str());
   return beats && all_safe && on_target ? 0 : 1;
 }

@@ -103,7 +103,8 @@ int run_kinematics_demo(const KinematicsDemoOptions& o) {
       estimate = seed(measured);
     }
     const double error = (fk.pose.cast<double>() - ref.position).head<3>().cwiseAbs().maxCoeff();
-    const double condition = checked_jacobian(g, ref.position).condition;
+    const double c = checked_jacobian(g, ref.position).condition;
+    const double condition = c > 0 ? c : HUGE_VAL;  // 0 means singular: infinitely ill-conditioned
     total_iterations += fk.iterations;
     worst_iterations = std::max(worst_iterations, fk.iterations);
     worst_error = std::max(worst_error, error);

@@ -5,6 +5,7 @@
 #include <cstdio>
 
 #include "tools/common/platform_config.hpp"
+#include "tools/common/tool_main.hpp"
 #include "tools/demo/demos.hpp"
 
 int main(int argc, char** argv) {
@@ -13,14 +14,10 @@ int main(int argc, char** argv) {
   sixdof::KinematicsDemoOptions kinematics;
   sixdof::add_paper_demo_options(app, paper);
   sixdof::add_kinematics_demo(app, kinematics);
-  CLI11_PARSE(app, argc, argv);
-  try {
+  return sixdof::run_tool(app, argc, argv, [&] {
     if (app.got_subcommand("kinematics")) return sixdof::run_kinematics_demo(kinematics);
     const int paper_result = sixdof::run_paper_demo(paper);
     const int firmware_result = sixdof::run_firmware_demo(paper.out);
     return paper_result != 0 ? paper_result : firmware_result;
-  } catch (const sixdof::ConfigError& e) {
-    std::fprintf(stderr, "sixdof-demo: %s\n", e.what());
-    return 2;
-  }
+  });
 }

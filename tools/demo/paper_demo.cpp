@@ -7,9 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
 #include <fstream>
 
+#include "tools/common/output_file.hpp"
 #include "tools/demo/demos.hpp"
 #include "tools/gaingen/comparison.hpp"
 #include "tools/sim/summary.hpp"
@@ -54,11 +54,17 @@ void add_paper_demo_options(CLI::App& app, PaperDemoOptions& o) {
   app.add_option("--scoring", o.scoring, "held-out scoring scenario TOML")->check(CLI::ExistingFile);
   app.add_option("--out", o.out, "output folder");
   app.add_option("--evaluations", o.evaluations, "ADE budget per gain group and controller (0: the tuning file's)")
-      ->check(CLI::Range(0L, 1000000L));
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            const bool ok = !v.empty() && v.find_first_not_of("0123456789") == std::string::npos && v.size() <= 7 &&
+                            (std::stol(v) == 0 || (std::stol(v) >= 10 && std::stol(v) <= 1000000));
+            return ok ? std::string() : "must be 0 or from 10 to 1000000, not " + v;
+          },
+          "0 | 10..1000000"));
 }
 
 int run_paper_demo(const PaperDemoOptions& o) {
-  std::filesystem::create_directories(o.out);
+  prepare_output_dir(o.out);
   TuneConfig tuning = load_tune_config(o.tuning);
   const Scenario base = load_scenario(o.scenario);
   const Scenario scoring = load_scenario(o.scoring);
@@ -188,10 +194,11 @@ int run_paper_demo(const PaperDemoOptions& o) {
   for (const CandidateScore* c : {&pi, &mpc}) {
     const Scenario s = apply_tuning(base, c->config, c->tuned);
     const SimResult r = run_closed_loop(s, controller_settings(s, &c->tuned.table), true);
-    write_samples_csv(r, o.out + "/" + (c == &pi ? "pi" : "mpc") + ".csv");
+    OutputFile csv(o.out + "/" + (c == &pi ? "pi" : "mpc") + ".csv");
+    write_samples_csv(r, csv);
   }
   write_binary(o.out + "/gain_table.bin", serialize(mpc.tuned.table));
-  std::ofstream(o.out + "/report.json") << tune_report(mpc.config, mpc.tuned).dump(2) << "\n";
+  write_file(o.out + "/report.json", tune_report(mpc.config, mpc.tuned).dump(2) + "\n");
   nlohmann::json table1, comparison = nlohmann::json::array();
   for (const CandidateScore& c : all) {
     table1[c.name] = per_axis(c.tuning_move.cumulative);
@@ -209,8 +216,8 @@ int run_paper_demo(const PaperDemoOptions& o) {
   }
   table1["paper PI"] = per_axis(kPaperPi);
   table1["paper MPC"] = per_axis(kPaperMpc);
-  std::ofstream(o.out + "/table1.json") << table1.dump(2) << "\n";
-  std::ofstream(o.out + "/comparison.json") << comparison.dump(1) << "\n";
+  write_file(o.out + "/table1.json", table1.dump(2) + "\n");
+  write_file(o.out + "/comparison.json", comparison.dump(1) + "\n");
   std::printf("\nwrote %s/{table1.json,comparison.json,pi.csv,mpc.csv,gain_table.bin,report.json}\n", o.out.c_str());
   bool beats = true;
   for (int i = 0; i < kAxes; ++i) beats = beats && mpc.tuning_move.cumulative[i] < pi.tuning_move.cumulative[i];

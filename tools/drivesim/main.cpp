@@ -20,7 +20,7 @@
 #include "ports/linux/socketcan_bus.hpp"
 #include "ports/sim/drive_bank.hpp"
 #include "ports/sim/sim_board.hpp"
-#include "tools/common/parse_command_line.hpp"
+#include "tools/common/tool_main.hpp"
 #include "tools/configgen/firmware_config_io.hpp"
 #include "tools/drivesim/fault_schedule.hpp"
 #include "tools/plant/plant_config.hpp"

@@ -15,12 +15,35 @@ namespace {
 const char* kWeightNames[5] = {"P1", "P2", "Q1", "Q2", "R"};
 
 /// "a::b_2::c": identifiers (letter or '_' first, then letters, digits, '_') joined by "::".
+/// A C++17 keyword (alternative tokens included): not a namespace's name.
+bool is_keyword(const std::string& w) {
+  static const char* const kKeywords[] = {
+      "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break", "case", "catch",
+      "char", "char16_t", "char32_t", "class", "compl", "const", "constexpr", "const_cast", "continue", "decltype",
+      "default", "delete", "do", "double", "dynamic_cast", "else", "enum", "explicit", "export", "extern", "false",
+      "float", "for", "friend", "goto", "if", "inline", "int", "long", "mutable", "namespace", "new", "noexcept",
+      "not", "not_eq", "nullptr", "operator", "or", "or_eq", "private", "protected", "public", "register",
+      "reinterpret_cast", "return", "short", "signed", "sizeof", "static", "static_assert", "static_cast", "struct",
+      "switch", "template", "this", "thread_local", "throw", "true", "try", "typedef", "typeid", "typename",
+      "union", "unsigned", "using", "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq"};
+  for (const char* k : kKeywords) {
+    if (w == k) return true;
+  }
+  return false;
+}
+
+/// C++ identifiers joined by "::", none a keyword or a name reserved to the implementation (a double
+/// underscore, or an underscore and a capital at the start): a namespace the header can open.
 bool is_namespace_name(const std::string& s) {
   size_t i = 0;
   while (true) {
     const size_t start = i;
     while (i < s.size() && (std::isalnum(static_cast<unsigned char>(s[i])) || s[i] == '_')) ++i;
     if (i == start || std::isdigit(static_cast<unsigned char>(s[start]))) return false;
+    const std::string word = s.substr(start, i - start);
+    if (is_keyword(word) || word.find("__") != std::string::npos ||
+        (word.size() > 1 && word[0] == '_' && std::isupper(static_cast<unsigned char>(word[1]))))
+      return false;
     if (i == s.size()) return true;
     if (s.compare(i, 2, "::") != 0) return false;
     i += 2;
@@ -97,12 +120,7 @@ TuneConfig load_tune_config(const std::string& path) {
                  ? GainGroups::PerAxis
                  : GainGroups::TranslationRotation;
   auto integer = [&](const char* key, long lo, long hi, long fallback) {
-    if (t.get(key) == nullptr) return fallback;
-    const auto v = t.get(key)->value<int64_t>();
-    if (!v || !t.get(key)->is_integer() || *v < lo || *v > hi)
-      r.fail(TomlReader::key_name("tuning", key),
-             "must be an integer from " + std::to_string(lo) + " to " + std::to_string(hi));
-    return long(*v);
+    return t.get(key) == nullptr ? fallback : r.integer(t, "tuning", key, lo, hi);
   };
   c.ade.max_evaluations = integer("evaluations", 10, 10000000, 3000);
   c.ade.population = int(integer("population", 0, 100000, 0));
@@ -113,7 +131,8 @@ TuneConfig load_tune_config(const std::string& path) {
   if (t.get("header_namespace") != nullptr) {
     c.header_namespace = r.text(t, "tuning", "header_namespace");
     if (!is_namespace_name(c.header_namespace))
-      r.fail("[tuning] header_namespace", "must be C++ identifiers joined by '::', not '" + c.header_namespace + "'");
+      r.fail("[tuning] header_namespace",
+             "must be C++ identifiers (not keywords or reserved names) joined by '::', not '" + c.header_namespace + "'");
   }
 
   const toml::node* bn = t.get("bounds");
@@ -123,12 +142,17 @@ TuneConfig load_tune_config(const std::string& path) {
   auto weight_range = [&](const char* name, double* lower, double* upper) {
     const std::string key = std::string("[tuning.bounds] ") + name;
     const auto range = r.numbers<2>(bounds.get(name), key);
-    if (!(range[0] > 0) || !(range[1] >= range[0])) r.fail(key, "must be [low, high] with 0 < low <= high");
+    if (!(range[0] >= kMinWeight && range[1] >= range[0] && range[1] <= kMaxWeight))
+      r.fail(key, "must be [low, high] with " + readable(kMinWeight) + " <= low <= high <= " + readable(kMaxWeight) +
+                      ", not [" + readable(range[0]) + ", " + readable(range[1]) + "]");
     *lower = range[0];
     *upper = range[1];
   };
   for (size_t i = 0; i < 5; ++i) weight_range(kWeightNames[i], &c.lower[i], &c.upper[i]);
   const auto n = r.numbers<2>(bounds.get("N"), "[tuning.bounds] N");
+  const toml::array* n_items = bounds.get("N")->as_array();
+  if (!n_items->get(0)->is_integer() || !n_items->get(1)->is_integer())
+    r.fail("[tuning.bounds] N", "must be integers (write 2, not 2.0)");
   if (n[0] < 1 || n[1] > kMpcMaxHorizon || n[1] < n[0] || n[0] != std::round(n[0]) || n[1] != std::round(n[1]))
     r.fail("[tuning.bounds] N", "must be integers [low, high] within 1.." + std::to_string(kMpcMaxHorizon));
   c.horizon_min = int(n[0]);
@@ -149,8 +173,8 @@ TuneConfig load_tune_config(const std::string& path) {
                               std::pair{"input", &c.loss.input}, std::pair{"horizon", &c.loss.horizon},
                               std::pair{"at_rest", &c.loss.at_rest}, std::pair{"settle_s", &c.loss.settle_s}}) {
       if (loss.get(key) == nullptr) continue;
-      *field = r.number(loss, "tuning.loss", key);
-      if (*field < 0) r.fail(TomlReader::key_name("tuning.loss", key), "must not be negative");
+      *field = std::string(key) == "settle_s" ? r.number_in(loss, "tuning.loss", key, 0, kMaxSettleOrHold, "s")
+                                              : r.number_in(loss, "tuning.loss", key, 0, kMaxLossWeight);
     }
   }
   if (const toml::node* mn = t.get("margins")) {

@@ -42,6 +42,13 @@ struct TuneConfig {
   std::string header_namespace = "sixdof::generated";  ///< of the array in the generated gain_table.hpp
 };
 
+/// [tuning.bounds] of every weight (P, Q, R, I and the PI's kp, ki) lie within these: the table stores
+/// the weights as float, and the rows are solved in double.
+constexpr double kMinWeight = 1e-12, kMaxWeight = 1e18;
+/// [tuning.loss] weights are from 0 to this (a loss that overflows to infinity ranks nothing).
+constexpr double kMaxLossWeight = 1e12;
+
+/// Reads and checks a tuning file (ranges above; integers must be TOML integers). Throws ConfigError.
 TuneConfig load_tune_config(const std::string& path);
 
 struct GroupResult {

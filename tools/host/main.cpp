@@ -17,7 +17,7 @@
 #include "ports/linux/periodic_loop.hpp"
 #include "ports/linux/socketcan_bus.hpp"
 #include "ports/linux/stderr_log.hpp"
-#include "tools/common/parse_command_line.hpp"
+#include "tools/common/tool_main.hpp"
 #include "tools/host/host_image.hpp"
 
 using namespace sixdof;

@@ -1,7 +1,7 @@
 #include "tools/sim/closed_loop.hpp"
 
 #include <cmath>
-#include <fstream>
+#include <sstream>
 
 #include "tools/common/mpr_fit.hpp"
 
@@ -20,6 +20,30 @@ std::array<AxisLimits<float>, kAxes> planning_limits(const MotionLimits& m) {
 
 }  // namespace
 
+MoveTimeline plan_moves(const Scenario& sc) {
+  MoveTimeline out;
+  const auto limits = planning_limits(sc.planning);
+  Vector6<float> from = sc.platform.geometry.home.cast<float>();
+  double t_next = 0;
+  for (const Move& m : sc.moves) {
+    Trajectory<float> tr;  // a streamed circle: none (a hold of each set-point)
+    const PlanError e = m.circle.radius > 0 ? tr.plan(from, from, limits, m.profile)
+                                            : tr.plan(from, m.target.cast<float>(), limits, m.profile);
+    if (e != PlanError::None) {
+      out.failure = m.name + ": planning failed: " + to_string(e);
+      return out;
+    }
+    const double duration = m.circle.radius > 0 ? m.circle.duration() : double(tr.duration());
+    out.starts.push_back(t_next);
+    out.ends.push_back(t_next + duration);
+    out.plans.push_back(tr);
+    t_next += duration + m.hold;
+    from = m.target.cast<float>();
+  }
+  out.end = t_next + sc.settle;
+  return out;
+}
+
 SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& settings, bool record,
                           const LossWeights& w) {
   SimResult res;
@@ -36,30 +60,17 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
   }
   WorkspaceController<float> ctl;
   ctl.reset(gf, &seed, g.home.cast<float>());
-  const auto limits = planning_limits(sc.planning);
 
-  // Move timeline: each move starts when the previous one has ended and held.
-  std::vector<double> starts, ends;
-  std::vector<Trajectory<float>> plans;
-  Vector6<float> from = g.home.cast<float>();
-  double t_next = 0;
-  for (const Move& m : sc.moves) {
-    Trajectory<float> tr;  // a streamed circle: none (a hold of each set-point)
-    const PlanError e = m.circle.radius > 0 ? tr.plan(from, from, limits, m.profile)
-                                            : tr.plan(from, m.target.cast<float>(), limits, m.profile);
-    if (e != PlanError::None) {
-      res.ok = false;
-      res.failure = std::string("planning failed: ") + to_string(e);
-      return res;
-    }
-    const double duration = m.circle.radius > 0 ? m.circle.duration() : double(tr.duration());
-    starts.push_back(t_next);
-    ends.push_back(t_next + duration);
-    plans.push_back(tr);
-    t_next += duration + m.hold;
-    from = m.target.cast<float>();
+  const MoveTimeline timeline = plan_moves(sc);
+  if (!timeline.failure.empty()) {
+    res.ok = false;
+    res.failure = timeline.failure;
+    return res;
   }
-  const double t_end = t_next + sc.settle;
+  const std::vector<Trajectory<float>>& plans = timeline.plans;
+  const std::vector<double>& starts = timeline.starts;
+  const std::vector<double>& ends = timeline.ends;
+  const double t_end = timeline.end;
   res.move_ends.resize(plans.size());
   for (size_t m = 0; m < plans.size(); ++m) res.move_ends[m].planned_end = ends[m];
   double zero_since = -1;  // time from which every leg command has been 0
@@ -157,24 +168,25 @@ SimResult run_closed_loop(const Scenario& sc, const ControllerSettings<float>& s
   return res;
 }
 
-void write_samples_csv(const SimResult& r, const std::string& path) {
-  std::ofstream f(path);
-  if (!f) throw ConfigError(path + ": cannot write");
+void write_samples_csv(const SimResult& r, OutputFile& f) {
+  std::ostringstream o;
   const char* axes[kAxes] = {"x", "y", "z", "roll", "pitch", "yaw"};
-  f << "t";
+  o << "t";
   for (const char* prefix : {"ref_", "act_", "est_", "u_", "vr_"}) {
-    for (const char* a : axes) f << "," << prefix << a;
+    for (const char* a : axes) o << "," << prefix << a;
   }
-  for (int i = 1; i <= 6; ++i) f << ",leg" << i << "_cmd";
-  f << ",fk_iterations,saturated,held\n";
-  f.precision(9);
+  for (int i = 1; i <= 6; ++i) o << ",leg" << i << "_cmd";
+  o << ",fk_iterations,saturated,held\n";
+  o.precision(9);
   for (const SimSample& s : r.samples) {
-    f << s.t;
+    o << s.t;
     for (const Vector6<double>* v : {&s.reference, &s.actual, &s.estimate, &s.acceleration, &s.axis_velocity, &s.leg_command}) {
-      for (int i = 0; i < 6; ++i) f << "," << (*v)(i);
+      for (int i = 0; i < 6; ++i) o << "," << (*v)(i);
     }
-    f << "," << s.fk_iterations << "," << int(s.saturated) << "," << int(s.held) << "\n";
+    o << "," << s.fk_iterations << "," << int(s.saturated) << "," << int(s.held) << "\n";
   }
+  f << o.str();
+  f.commit();
 }
 
 }  // namespace sixdof

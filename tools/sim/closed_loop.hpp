@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "tools/common/output_file.hpp"
 #include "tools/sim/scenario.hpp"
 
 namespace sixdof {
@@ -75,10 +76,25 @@ struct SimResult {
   double settle_rate_rms[kAxes] = {};
 };
 
+/// The moves' timeline: each starts when the previous one has ended and held (a streamed circle takes its
+/// duration and has no plan of its own); the run ends `settle` after the last. `failure` is empty when
+/// every move could be planned.
+struct MoveTimeline {
+  std::vector<Trajectory<float>> plans;
+  std::vector<double> starts, ends;  ///< s
+  double end = 0;                    ///< s, with the settle
+  std::string failure;
+};
+MoveTimeline plan_moves(const Scenario& scenario);
+
+/// The longest run the simulator makes, in control periods (moves, holds and the settle): 1,000,000
+/// periods is 4,000 s at the firmware's 4 ms and takes a few seconds; load_scenario refuses longer ones.
+constexpr double kMaxRunPeriods = 1e6;
+
 SimResult run_closed_loop(const Scenario& scenario, const ControllerSettings<float>& settings, bool record,
                           const LossWeights& weights = LossWeights());
 
-/// A CSV time series: t, reference, actual, estimate, U, Vr, leg commands (SI).
-void write_samples_csv(const SimResult& r, const std::string& path);
+/// A CSV time series: t, reference, actual, estimate, U, Vr, leg commands (SI), written and committed.
+void write_samples_csv(const SimResult& r, OutputFile& file);
 
 }  // namespace sixdof

@@ -5,7 +5,10 @@
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <iostream>
+#include <memory>
 
+#include "tools/common/tool_main.hpp"
+#include "tools/gaingen/gain_table_io.hpp"
 #include "tools/sim/summary.hpp"
 
 using namespace sixdof;
@@ -20,37 +23,38 @@ int main(int argc, char** argv) {
   app.add_option("--gains", gains, "override the scenario's gain table (binary)")->check(CLI::ExistingFile);
   app.add_option("--csv", csv, "write the time series here");
   app.add_option("--json", json_out, "also write the summary here");
-  CLI11_PARSE(app, argc, argv);
-  try {
+  return run_tool(app, argc, argv, [&] {
     Scenario s = load_scenario(scenario_path);
     if (!controller.empty()) s.controller = controller == "mpc" ? ControllerKind::Mpc : ControllerKind::Pi;
     if (!gains.empty()) s.gains_path = gains;
     GainTable table;
     if (s.controller == ControllerKind::Mpc) {
       if (s.gains_path.empty()) throw ConfigError(scenario_path + ": the MPC needs [scenario] gains or --gains");
-      table = load_gain_table(s.gains_path);
+      table = load_checked_gain_table(s.gains_path);
       for (const AxisGains& a : table.axis) {
         if (std::fabs(a.ts - s.ts) > 1e-6 * s.ts)
-          throw ConfigError(s.gains_path + ": gains are for ts = " + std::to_string(a.ts) + " s, the scenario runs " +
-                            std::to_string(s.ts) + " s");
+          throw ConfigError(s.gains_path + ": gains are for ts = " + readable(a.ts) + " s, the scenario runs " +
+                            readable(s.ts) + " s");
       }
     }
-    const SimResult r = run_closed_loop(s, controller_settings(s, &table), !csv.empty());
-    if (!csv.empty()) write_samples_csv(r, csv);
+    check_distinct_files({{"--scenario", scenario_path}, {"the gain table", s.gains_path}, {"--csv", csv},
+                          {"--json", json_out}});
+    // The outputs are opened before the run, so a bad path is refused before anything is simulated.
+    std::unique_ptr<OutputFile> csv_file, json_file;
+    if (!csv.empty()) csv_file = std::make_unique<OutputFile>(csv);
+    if (!json_out.empty()) json_file = std::make_unique<OutputFile>(json_out);
+    const SimResult r = run_closed_loop(s, controller_settings(s, &table), csv_file != nullptr);
+    if (csv_file) write_samples_csv(r, *csv_file);
     const nlohmann::json j = summary_json(s, r);
-    std::cout << j.dump(2) << "\n";
-    if (!json_out.empty()) {
-      std::ofstream f(json_out);
-      f << j.dump(2) << "\n";
-      if (!f) throw ConfigError(json_out + ": cannot write");
+    if (json_file) {
+      *json_file << j.dump(2) + "\n";
+      json_file->commit();
     }
+    std::cout << j.dump(2) << "\n";
     if (!r.ok) {
       std::cerr << "sixdof-sim: " << r.failure << "\n";
-      return 1;
+      return kExitUnusable;
     }
-  } catch (const ConfigError& e) {
-    std::cerr << "sixdof-sim: " << e.what() << "\n";
-    return 2;
-  }
-  return 0;
+    return kExitDone;
+  });
 }

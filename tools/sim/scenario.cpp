@@ -1,11 +1,14 @@
 #include "tools/sim/scenario.hpp"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 
+#include "tools/common/byte_files.hpp"
 #include "tools/common/toml_reader.hpp"
 #include "tools/plant/plant_config.hpp"
+#include "tools/sim/closed_loop.hpp"
 
 namespace sixdof {
 
@@ -18,12 +21,14 @@ Vector6<double> StreamedCircle::at(const Vector6<double>& start, double t) const
 }
 
 GainTable load_gain_table(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) throw ConfigError(path + ": cannot open gain table");
-  const std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  const std::string bytes = read_input_file(path, 2 * kGainTableBytes, "a gain table");  // its size: the parser's
   GainTable t;
-  const GainTableError e = parse_gain_table(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), &t);
-  if (e != GainTableError::None) throw ConfigError(path + ": invalid gain table: " + to_string(e));
+  int axis = -1;
+  const GainTableError e =
+      parse_gain_table(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), &t, &axis);
+  if (e != GainTableError::None)
+    throw ConfigError(path + ": invalid gain table: " + (axis >= 0 ? std::string(gain_axis_name(axis)) + ": " : "") +
+                      to_string(e));
   return t;
 }
 
@@ -38,11 +43,19 @@ Scenario load_scenario(const std::string& path) {
   r.only_keys(sc, "[scenario]",
               {"platform", "plant", "ts", "controller", "velocity_law", "profile", "gains", "settle", "max_velocity",
                "max_acceleration", "max_jerk"});
-  s.platform = load_platform_config(relative_to(path, r.text(sc, "scenario", "platform")));
-  s.plant = sc.get("plant") ? load_plant_params(relative_to(path, r.text(sc, "scenario", "plant")))
+  // A file the scenario names: its errors say which key named it.
+  auto named = [&](const char* key, auto load) {
+    const std::string file = relative_to(path, r.text(sc, "scenario", key));
+    try {
+      return load(file);
+    } catch (const ConfigError& e) {
+      r.fail(TomlReader::key_name("scenario", key), e.what());
+    }
+  };
+  s.platform = named("platform", [](const std::string& f) { return load_platform_config(f); });
+  s.plant = sc.get("plant") ? named("plant", [](const std::string& f) { return load_plant_params(f); })
                             : sim::default_plant_params();
-  s.ts = r.positive(sc, "scenario", "ts");
-  if (s.ts > 1.0) r.fail("[scenario] ts", "must be at most 1 s");
+  s.ts = r.number_in(sc, "scenario", "ts", 1e-4, 1.0, "s");
   s.controller =
       r.text(sc, "scenario", "controller", {"mpc", "pi"}) == "mpc" ? ControllerKind::Mpc : ControllerKind::Pi;
   if (sc.get("velocity_law"))
@@ -51,7 +64,12 @@ Scenario load_scenario(const std::string& path) {
   if (sc.get("profile"))
     s.profile = r.text(sc, "scenario", "profile", {"trapezoid", "scurve"}) == "scurve" ? ProfileShape::SCurve
                                                                                        : ProfileShape::Trapezoidal;
-  if (sc.get("gains")) s.gains_path = relative_to(path, r.text(sc, "scenario", "gains"));
+  if (sc.get("gains")) {
+    s.gains_path = relative_to(path, r.text(sc, "scenario", "gains"));
+    std::error_code ec;
+    if (std::filesystem::is_directory(s.gains_path, ec))
+      r.fail("[scenario] gains", s.gains_path + " is a directory, not a gain table");
+  }
   s.planning = s.platform.motion;
   for (auto [key, field] :
        {std::pair{"max_velocity", &s.planning.velocity}, std::pair{"max_acceleration", &s.planning.acceleration},
@@ -59,11 +77,11 @@ Scenario load_scenario(const std::string& path) {
     if (sc.get(key) == nullptr) continue;
     *field = r.numbers<6>(sc.get(key), TomlReader::key_name("scenario", key));
     for (double v : *field) {
-      if (!(v > 0)) r.fail(TomlReader::key_name("scenario", key), "every limit must be positive");
+      if (!(v >= 1e-6 && v <= 1e3))
+        r.fail(TomlReader::key_name("scenario", key), "every limit must be from 1e-06 to 1000 (SI), not " + readable(v));
     }
   }
-  if (sc.get("settle")) s.settle = r.number(sc, "scenario", "settle");
-  if (!(s.settle >= 0)) r.fail("[scenario] settle", "must not be negative");
+  if (sc.get("settle")) s.settle = r.number_in(sc, "scenario", "settle", 0, kMaxSettleOrHold, "s");
 
   const toml::table& pi = r.table("pi", s.controller == ControllerKind::Pi);
   r.only_keys(pi, "[pi]", {"kp", "ki", "kv"});
@@ -71,7 +89,9 @@ Scenario load_scenario(const std::string& path) {
     const auto kp = r.numbers<6>(pi.get("kp"), "[pi] kp");
     const auto ki = r.numbers<6>(pi.get("ki"), "[pi] ki");
     for (size_t i = 0; i < 6; ++i) {
-      if (!(kp[i] > 0) || ki[i] < 0) r.fail("[pi]", "kp must be positive and ki not negative");
+      if (!(kp[i] > 0 && kp[i] <= 1e4) || !(ki[i] >= 0 && ki[i] <= 1e6))
+        r.fail("[pi]", "kp must be from 0 to 10000 1/s (not 0) and ki from 0 to 1e+06 1/s^2, not kp " +
+                           readable(kp[i]) + ", ki " + readable(ki[i]));
       s.pi[i] = {kp[i], ki[i]};
     }
   }
@@ -123,9 +143,18 @@ Scenario load_scenario(const std::string& path) {
     if (!inverse_kinematics(s.platform.geometry, move.target).reachable())
       r.fail(where, "the target pose is not reachable");
     if (m.get("hold")) move.hold = r.number(m.get("hold"), where + " hold");
-    if (!(move.hold >= 0)) r.fail(where + " hold", "must not be negative");
+    if (!(move.hold >= 0 && move.hold <= kMaxSettleOrHold))
+      r.fail(where + " hold", "must be from 0 to " + readable(kMaxSettleOrHold) + " s, not " + readable(move.hold));
     s.moves.push_back(move);
   }
+  // The whole run, bounded before anything is simulated (a settle of 1e6 s, or planning limits so small
+  // that a move takes years, is refused here rather than simulated or overflowed).
+  const MoveTimeline timeline = plan_moves(s);
+  if (!timeline.failure.empty()) r.fail("[[move]]", timeline.failure);
+  if (!(timeline.end / s.ts <= kMaxRunPeriods))
+    r.fail("[scenario]", "the run (moves at the planning limits, holds and settle) takes " + readable(timeline.end) +
+                             " s = " + readable(timeline.end / s.ts) + " periods of " + readable(s.ts) +
+                             " s, more than the limit of " + readable(kMaxRunPeriods) + " periods");
   s.mpr = fit_mpr(s.platform, s.platform.mpr);
   return s;
 }

@@ -53,7 +53,12 @@ struct Scenario {
   Vector6<double> leg_offset = Vector6<double>::Zero();
 };
 
-/// Reads a scenario; relative paths inside it are relative to its folder. Throws ConfigError.
+/// The longest settle and hold a scenario may ask for, s.
+constexpr double kMaxSettleOrHold = 3600;
+
+/// Reads a scenario; relative paths inside it are relative to its folder. Throws ConfigError, also for a
+/// run longer than kMaxRunPeriods (closed_loop.hpp). Ranges: ts 1e-4 to 1 s, settle and hold 0 to 3600 s,
+/// planning limits 1e-6 to 1000 (SI) per axis, PI kp up to 1e4 1/s and ki up to 1e6 1/s².
 Scenario load_scenario(const std::string& path);
 
 /// Reads and validates a binary gain table (sixdof-gaingen output); throws ConfigError with the reason.
