@@ -9,7 +9,7 @@ target_compile_definitions(sixdof_tools_common PUBLIC
   SIXDOF_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/firmware/config/default.toml")
 sixdof_warnings(sixdof_tools_common)
 
-add_library(sixdof_kin_cli STATIC kin/kin_cli.cpp kin/kin_bench.cpp)
+add_library(sixdof_kin_cli STATIC kin/kin_cli.cpp kin/kin_arguments.cpp kin/kin_json.cpp kin/kin_bench.cpp)
 target_link_libraries(sixdof_kin_cli PUBLIC sixdof_tools_common CLI11::CLI11)
 sixdof_warnings(sixdof_kin_cli)
 
@@ -88,5 +88,5 @@ target_include_directories(sixdof_ctl PUBLIC ${PROJECT_SOURCE_DIR})
 sixdof_warnings(sixdof_ctl)
 
 add_executable(sixdof-ctl ctl/main.cpp)
-target_link_libraries(sixdof-ctl PRIVATE sixdof_ctl sixdof_linux CLI11::CLI11)
+target_link_libraries(sixdof-ctl PRIVATE sixdof_ctl sixdof_linux sixdof_tools_common CLI11::CLI11)
 sixdof_warnings(sixdof-ctl)

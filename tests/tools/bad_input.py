@@ -20,6 +20,8 @@ import sys
 import tempfile
 from typing import Callable, Dict, List, Optional, Union
 
+# The exit codes each tool may end with (README "Exit codes"; sixdof-ctl's table in tools/README.md).
+CONTRACTS = {"sixdof-ctl": (0, 1, 2, 3, 4)}
 SANITIZER_SIGNS = ("AddressSanitizer", "LeakSanitizer", "runtime error:", "terminate called", "Segmentation fault")
 
 
@@ -109,14 +111,17 @@ def run_case(ctx, case):
         if case.kill_after is None:
             if r.code != case.code:
                 errors.append(f"exit {r.code}, expected {case.code}")
-            if r.code not in (0, 1, 2):
-                errors.append(f"exit {r.code} is outside the contract (0, 1, 2)")
+            contract = CONTRACTS.get(os.path.basename(case.argv[0]), (0, 1, 2))
+            if r.code not in contract:
+                errors.append(f"exit {r.code} is outside the contract {contract}")
         for sign in SANITIZER_SIGNS:
             if sign in r.stderr:
                 errors.append(f"stderr has '{sign}'")
         tool = os.path.basename(case.argv[0])
-        if case.kill_after is None and r.code != 0 and not r.stderr.startswith(tool + ": "):
-            errors.append(f"stderr does not start with '{tool}: '")
+        if case.kill_after is None and r.code != 0:
+            # Every line, so a control character in a name cannot forge a line without the prefix.
+            if any(not line.startswith(tool + ": ") for line in r.stderr.splitlines()) or not r.stderr:
+                errors.append(f"a line of stderr does not start with '{tool}: '")
         for s in case.stderr:
             if s not in r.stderr:
                 errors.append(f"stderr lacks '{s}'")

@@ -36,6 +36,8 @@ def cases(ctx):
              check=lambda r: None if open(r.folder + "/out/gain_table.bin", "rb").read()[:4] != b"previ"
              else "the table was not replaced"),
         tune("gaingen: --out naming a file", 2, [], "is not a directory", out="t.toml"),
+        Case("gaingen: --out '' names the option", [g, "tune", "--config", "t.toml", "--out", "", "--quiet"], 2,
+             ["--out: an empty value"], files=dict(PREVIOUS, **{"t.toml": tuning(ctx)})),
         tune("gaingen: --out under a file", 2, [], "t.toml/x", out="t.toml/x"),
         Case("gaingen: --out /dev/null is refused before the tuning runs",
              [g, "tune", "--config", "t.toml", "--out", "/dev/null", "--quiet"], 2, ["/dev/null", "not a directory"],

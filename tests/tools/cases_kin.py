@@ -60,6 +60,10 @@ def cases(ctx):
     c.append(Case("fit-mpr --out with a three-character name (once a substr crash)",
                   ["sixdof-kin", "fit-mpr", "--out", "a.h", "--degree", "1"], 0,
                   stdout=['"out":"a.h"'], check=file_has("a.h", "kMprTable")))
+    c.append(Case("fit-mpr --out '' names the option", ["sixdof-kin", "fit-mpr", "--out", ""], 2,
+                  ["--out: an empty value"]))
+    c.append(Case("--geometry '' is not the default file", ["sixdof-kin", "ik", "--pose", "0,0,0.55,0,0,0",
+                  "--geometry", ""], 2, ["--geometry: an empty value"]))
     c.append(Case("fit-mpr --out .h, two characters", ["sixdof-kin", "fit-mpr", "--out", "x", "--degree", "1"], 2,
                   stderr=["--out: name a .hpp, .h or .json file, not 'x'"]))
     for name, table, message in [
@@ -199,9 +203,9 @@ def cases(ctx):
                   stderr=["--degree"], files={"m.hpp": "// previous\n",
                                               "p.toml": replaced(toml, "samples = 4000", "samples = 500")}))
     c.append(Case("fit-mpr --out names a folder", ["sixdof-kin", "fit-mpr", "--out", "{tmp}/d.json"], 2,
-                  stderr=["--out:", "d.json is a directory"], files={"d.json/keep": "x"}))
+                  stderr=["--out:", "d.json: is a directory"], files={"d.json/keep": "x"}))
     c.append(Case("fit-mpr --out in a folder that does not exist",
-                  ["sixdof-kin", "fit-mpr", "--out", "{tmp}/no/m.json"], 2, stderr=["--out:", "does not exist"]))
+                  ["sixdof-kin", "fit-mpr", "--out", "{tmp}/no/m.json"], 2, stderr=["--out:", "no/m.json: its folder", "No such file"]))
     c.append(Case("fit-mpr --out in a 'folder' that is a file", ["sixdof-kin", "fit-mpr", "--out", "{tmp}/f/m.json"],
                   2, stderr=["--out:"], files={"f": "a file"}))
     c.append(Case("fit-mpr replaces a table whole", ["sixdof-kin", "fit-mpr", "--out", "m.json", "--degree", "1"], 0,

@@ -243,6 +243,8 @@ TEST(KinCli, NumbersAreReadStrictlyWithMessagesThatSayWhy) {
   r = kin({"ik", "--pose", "0,0,,0.54,0,0"});
   STRCMP_CONTAINS("--pose: number 3 is empty (two commas in a row?)", r.err.c_str());
   r = kin({"ik", "--pose", ""});
+  STRCMP_CONTAINS("--pose: an empty value", r.err.c_str());
+  r = kin({"ik", "--pose", "  "});
   STRCMP_CONTAINS("--pose: expected 6 comma-separated numbers, got none", r.err.c_str());
   r = kin({"ik", "--pose", "0,0,1e400,0,0,0"});
   CHECK_EQUAL(2, r.code);

@@ -359,7 +359,7 @@ TEST(HostImage, ARateBeyondTheBusLoadLimitIsRefusedWithTheNumbers) {
   STRCMP_CONTAINS("exceeds the limit 50.0 %", e.c_str());
   CHECK_TRUE(bus_load(c) > 0.5f);
   for (double bad : {0.5, 20000.0, -250.0, double(NAN)})
-    STRCMP_CONTAINS("must be 1..10000 Hz", image_error(HostImageOptions{"", "", bad}).c_str());
+    STRCMP_CONTAINS("--rate: must be from 1 to 10000 Hz, not ", image_error(HostImageOptions{"", "", bad}).c_str());
 }
 
 TEST(HostImage, BrokenConfigurationFilesAreRefusedNamingFileAndKey) {

@@ -47,7 +47,10 @@ class TomlReader {
       if (required) fail(std::string("[") + name + "]", "missing table");
       return empty;
     }
-    if (!n->is_table()) fail(name, "must be a table");
+    if (!n->is_table())
+      fail(std::string("[") + name + "]",
+           n->is_array_of_tables() ? std::string("must be one table, not an array of tables ([[") + name + "]])"
+                                   : "must be a table");
     return *n->as_table();
   }
 
@@ -94,8 +97,8 @@ class TomlReader {
                    const char* unit = "") const {
     const double v = number(t, table, key);
     if (!(v >= lo && v <= hi))
-      fail(key_name(table, key), "must be from " + readable(lo) + " to " + readable(hi) + (*unit ? " " : "") + unit +
-                                     ", not " + readable(v));
+      fail(key_name(table, key),
+           "must be from " + readable(lo) + " to " + readable(hi) + (*unit ? " " : "") + unit + ", not " + readable(v));
     return v;
   }
 
@@ -105,7 +108,8 @@ class TomlReader {
     const std::string where = key_name(table, key);
     const toml::node* n = t.get(key);
     if (n == nullptr) fail(where, "missing");
-    if (n->is_floating_point()) fail(where, "must be an integer (write 3, not 3.0), not " + readable(*n->value<double>()));
+    if (n->is_floating_point())
+      fail(where, "must be an integer (write 3, not 3.0), not " + readable(*n->value<double>()));
     const auto v = n->value<int64_t>();
     if (!n->is_integer() || !v) fail(where, "must be an integer");
     if (*v < lo || *v > hi)

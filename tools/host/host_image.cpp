@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "firmware/default_image.hpp"
+#include "tools/common/readable.hpp"
 #include "tools/configgen/firmware_config_io.hpp"
 #include "tools/gaingen/gain_table_io.hpp"
 
@@ -50,7 +51,7 @@ void build_host_image(const HostImageOptions& o, HostImage* out) {
   }
   if (o.rate_hz != 0) {
     if (!std::isfinite(o.rate_hz) || o.rate_hz < 1 || o.rate_hz > 10000)
-      throw ImageError("--rate " + std::to_string(o.rate_hz) + ": must be 1..10000 Hz");
+      throw ImageError("--rate: must be from 1 to 10000 Hz, not " + readable(o.rate_hz));
     image.config.ts = float(1.0 / o.rate_hz);
   }
   const FirmwareConfigError e = validate(image.config);
