@@ -278,7 +278,7 @@ void DriveMaster::on_frame(const hal::CanFrame& f, uint64_t now_us) {
         // A drive still in the fault that made the master reset is expected until Enabling resets it once:
         // its statusword may be on the wire before it has seen the NMT reset, or come from an event timer.
         const bool resetting = state_ == MasterState::WaitBoot || state_ == MasterState::Configuring ||
-                               (state_ == MasterState::Enabling && d.fault_reset_pending);
+                               (state_ == MasterState::Enabling && (d.fault_reset_pending || d.reset_in_flight));
         if (!resetting && state_ != MasterState::Stopped) latch(MasterFault::DriveFault, leg, 0);
       } else if (state_ == MasterState::Operational && !halted_ && d.state != DriveState::OperationEnabled) {
         latch(MasterFault::DriveDisabled, leg, d.statusword);  // never re-enabled behind the application's back
@@ -422,6 +422,7 @@ uint16_t DriveMaster::controlword_for(Drive& d) {
         case DriveState::FaultReactionActive:
           if (d.fault_reset_pending) {
             d.fault_reset_pending = false;
+            d.reset_in_flight = true;
             return kCwFaultReset;
           }
           return kCwDisableVoltage;
@@ -464,6 +465,7 @@ void DriveMaster::send_commands_and_sync(uint64_t now_us) {
   if (state_ == MasterState::Stopping && ++stop_cycles_ > 3) state_ = MasterState::Stopped;
   for (Drive& d : drives_) {
     d.tpdo1 = false;
+    d.reset_in_flight = false;  // a statusword from now on answers a SYNC after the reset
     hal::CanFrame f;
     f.id = kRpdo1Base + d.scaling.node_id;
     f.dlc = 6;

@@ -141,6 +141,9 @@ class DriveMaster {
     uint8_t tpdo_misses = 0;
     int32_t target_counts = 0;
     bool fault_reset_pending = false;
+    /// The fault reset went out with the last SYNC: the statusword answering that SYNC may still show the
+    /// fault (the drive acts on the RPDO at the SYNC it answers). Cleared at the next SYNC.
+    bool reset_in_flight = false;
   };
 
   void latch(MasterFault fault, int drive, uint32_t detail);

@@ -151,6 +151,10 @@ bool Motion::track_progress(uint64_t now, Supervisor& supervisor) {
       if (rest_cycles_ >= 5 || now - start_us_ > tol.settle_us) {  // at rest, or held the stop pose for settle_us
         supervisor.stopped(now);
         streaming_ = false;
+        // Idle: hold the stop pose. The braking reference may not have reached it yet (the platform came
+        // to rest first); left to run on, Idle's reference would still move (the fault soak saw 7 µm).
+        controller_.hold(target_);
+        begin(now);
       }
       break;
     default:
@@ -220,11 +224,11 @@ Refusal Motion::stop(Reason reason, uint64_t now, Supervisor& supervisor) {
   if (!running || r != Refusal::None) return r;
   // Brake along a planned reference, not onto a step (a controller's unconstrained law asked to jump to a
   // pose at speed saturates and runs past it): every axis decelerates from its measured rate v to rest in
-  // the same time T = max |v| / a (v: the rate last commanded, which the drives still follow; a: the planning deceleration, kPlanAccelerationFraction of the limit, as
-  // a planned move brakes). The reference is the second half of a rest-to-rest plan from p − v·T/2 to
-  // p + v·T/2 with the velocity limit |v| and the acceleration |v|/T: a triangle whose peak, |v| at T, is
-  // where the platform is now. Where that stop pose is outside the workspace box or unreachable, it holds
-  // the pose it is at.
+  // the same time T = max |v| / a (v: the rate last commanded, which the drives still follow; a: the planning
+  // deceleration, kPlanAccelerationFraction of the limit, as a planned move brakes). The reference is the second half
+  // of a rest-to-rest plan from p − v·T/2 to p + v·T/2 with the velocity limit |v| and the acceleration |v|/T: a
+  // triangle whose peak, |v| at T, is where the platform is now. Where that stop pose is outside the workspace box or
+  // unreachable, it holds the pose it is at.
   const FirmwareConfig& c = *config_;
   float brake_time = 0;
   for (int i = 0; i < kAxes; ++i) {

@@ -94,6 +94,13 @@ sixdof_add_cpputest(integration_app LABEL integration
   SOURCES integration/test_app.cpp
   LIBS sixdof_firmware_rig)
 
+# The fault soak (test_fault_soak.cpp): an hour of simulated time of random commands and faults on the
+# sim board, invariants every cycle; counts allocations like unit_no_allocation.
+sixdof_add_cpputest(integration_fault_soak LABEL integration
+  SOURCES integration/test_fault_soak.cpp
+  LIBS sixdof_sim_board)
+target_link_options(integration_fault_soak PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
+
 # The Linux programs' host-side code: sixdof-drivesim's fault schedule, sixdof-ctl's stream file and
 # client (against the sim board), sixdof-host's image.
 sixdof_add_cpputest(unit_tools_linux LABEL unit
@@ -105,7 +112,7 @@ sixdof_add_cpputest(unit_tools_linux LABEL unit
 # tests/support headers they include may include tools/ or toml++. Checked at every configure.
 set(core_runners
   unit_fixed unit_trajectory unit_kinematics unit_control unit_firmware unit_protocol unit_sim_can
-  unit_plant unit_sim_board unit_no_allocation integration_drives)
+  unit_plant unit_sim_board unit_no_allocation integration_drives integration_fault_soak)
 set(core_libraries sixdof_platform sixdof_protocol sixdof_firmware sixdof_sim sixdof_sim_board CppUTest CppUTestExt)
 string(REPLACE ";" ", " core_library_text "${core_libraries}")
 
@@ -161,12 +168,15 @@ foreach(file ${bad_input_cases})
   set_tests_properties(tools_bad_input_${area} PROPERTIES LABELS unit TIMEOUT 900)
 endforeach()
 
+# ---- fuzz targets: libFuzzer with clang (the fuzz preset), corpus replays otherwise (tests/fuzz/README.md)
+add_subdirectory(fuzz)
+
 # ---- system tests (tests/system/README.md) ---------------------------------------------------------
 # sixdof-host, sixdof-drivesim and sixdof-ctl as processes on vcan0, recorded with candump. They share
 # the bus, so they run one at a time; tools/sixdof test runs the label once inside
 # tests/system/with_vcan.sh (one boot of a VM where the kernel has no vcan). Without vcan0 a case exits
 # 77: skipped.
-foreach(case boot move estop drivesim_killed link_down sigterm malformed flood)
+foreach(case boot move estop drivesim_killed link_down sigterm killed malformed flood)
   add_test(NAME system_${case}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/system/system_test.py
       --tools $<TARGET_FILE_DIR:sixdof-host> --case ${case})

@@ -395,8 +395,14 @@ TEST(DriveMaster, AResetIgnoresTheStaleFaultOfADriveUntilItHasResetItOnce) {
   m.send_commands_and_sync(1000);
   CHECK_EQUAL(kCwFaultReset, get_u16(bus.sent[bus.sent.size() - 2].data));  // node 6's RPDO1
   CHECK_EQUAL(kCwShutdown, get_u16(bus.sent[bus.sent.size() - 3].data));    // node 5: Not ready -> Shutdown
-  // A fault still there after the reset is a fault.
+  // The statusword that answers the SYNC carrying the reset may still show the fault (the drive acts on
+  // the RPDO at that SYNC; seen in the fault soak): not yet a fault.
   m.on_frame(frame(kTpdo2Base + 6, {0x08, 0x02}), 2000);
+  CHECK_TRUE(m.fault().fault == MasterFault::None);
+  // A fault still there a SYNC later is a fault.
+  m.send_commands_and_sync(5000);
+  CHECK_EQUAL(kCwDisableVoltage, get_u16(bus.sent[bus.sent.size() - 2].data));  // still in fault: no second reset
+  m.on_frame(frame(kTpdo2Base + 6, {0x08, 0x02}), 6000);
   CHECK_TRUE(m.fault().fault == MasterFault::DriveFault);
   CHECK_EQUAL(5, m.fault().drive);
   // After boot-up an EMCY is news even while waiting for the others.

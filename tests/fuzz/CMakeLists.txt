@@ -1,0 +1,1 @@
+# libFuzzer targets and their corpus replays (tests/fuzz/README.md).
