@@ -1,5 +1,6 @@
 #include "ports/linux/candump_log.hpp"
 
+#include <cstdio>
 #include <cstring>
 #include <ctime>
 
@@ -30,31 +31,18 @@ int format_candump_line(char* out, const hal::CanFrame& f, uint64_t unix_us, con
 }
 
 bool CandumpLog::open(const char* path, const char* interface) {
-  close();
   std::strncpy(interface_, interface, sizeof interface_ - 1);
-  file_ = std::fopen(path, "w");
   lines_ = 0;
-  failed_ = false;
-  return file_ != nullptr;
-}
-
-void CandumpLog::close() {
-  if (file_ == nullptr) return;
-  if (std::fclose(file_) != 0) failed_ = true;
-  file_ = nullptr;
+  return file_.open(path);
 }
 
 void CandumpLog::write(const hal::CanFrame& frame, uint64_t unix_us) {
-  if (file_ == nullptr) return;
-  char line[kCandumpLineBytes];
+  if (!file_.is_open()) return;
+  char* line = file_.reserve(kCandumpLineBytes);
   const int n = format_candump_line(line, frame, unix_us, interface_);
   line[n] = '\n';
-  if (std::fwrite(line, 1, size_t(n) + 1, file_) != size_t(n) + 1) failed_ = true;
+  file_.commit(size_t(n) + 1);
   ++lines_;
-}
-
-void CandumpLog::flush() {
-  if (file_ != nullptr && std::fflush(file_) != 0) failed_ = true;
 }
 
 }  // namespace sixdof::linux_port

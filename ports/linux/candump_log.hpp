@@ -2,13 +2,13 @@
 // (`candump -L`, replayable with `canplayer`):
 //     (1734567890.123456) vcan0 181#0011223344556677
 // standard identifiers as 3 hex digits, extended as 8, remote frames `#R` and
-// their length. Buffered stdio: flush() once in a while and at the end.
+// their length. Written in whole lines (line_file.hpp): flush() once a second and at the end.
 #pragma once
 
 #include <cstdint>
-#include <cstdio>
 
 #include "hal/can_bus.hpp"
+#include "ports/linux/line_file.hpp"
 
 namespace sixdof::linux_port {
 
@@ -21,24 +21,24 @@ int format_candump_line(char* out, const hal::CanFrame& frame, uint64_t unix_us,
 class CandumpLog {
  public:
   CandumpLog() = default;
-  ~CandumpLog() { close(); }
   CandumpLog(const CandumpLog&) = delete;
   CandumpLog& operator=(const CandumpLog&) = delete;
 
   /// Creates (truncates) `path`; false when it cannot be written.
   bool open(const char* path, const char* interface);
-  void close();
-  bool is_open() const { return file_ != nullptr; }
+  /// Writes what is buffered and closes the file.
+  void close() { file_.close(); }
+  bool is_open() const { return file_.is_open(); }
   void write(const hal::CanFrame& frame, uint64_t unix_us);
-  void flush();
+  /// Writes the buffered lines to the file (the programs call it every second).
+  void flush() { file_.flush(); }
   uint64_t lines() const { return lines_; }
-  bool failed() const { return failed_; }  ///< a write failed (disk full, …)
+  bool failed() const { return file_.failed(); }  ///< a write failed (disk full, …)
 
  private:
-  std::FILE* file_ = nullptr;
+  LineFile file_;
   char interface_[16] = {};
   uint64_t lines_ = 0;
-  bool failed_ = false;
 };
 
 }  // namespace sixdof::linux_port

@@ -10,8 +10,12 @@ with a longer drive timeout (tools/host/can_rig.py says why) and the assertions 
 microseconds where a stall would decide them. The figures a case measured go to stdout.
 """
 import argparse
+import csv
+import io
+import math
 import os
 import re
+import signal
 import shutil
 import subprocess
 import sys
@@ -245,6 +249,8 @@ def case_sigterm(rig):
     mover.wait(timeout=10)
     time.sleep(0.3)
     rig.stop()
+    with open(os.path.join(rig.work, "host.log")) as log:
+        check(log.read().endswith("\n"), "the frame log closed on SIGTERM ends in the middle of a line")
     f = read_log(os.path.join(rig.work, "host.log"))
     sent = [x for x in f if is_rpdo1(x)]
     last_six = {x.id: controlword(x) for x in sent[-6:]}
@@ -258,6 +264,50 @@ def case_sigterm(rig):
     stopped = {x.id - 0x280 for x in after if x.u16(0) & 0x006F == 0x0007 or x.u16(0) & 0x004F == 0x0040}
     print(f"drives that reported quick stop / switch on disabled after the host left: {sorted(stopped)}")
     check(stopped == set(NODES), "not every drive reported it stopped")
+
+
+def case_killed(rig):
+    """kill -9 mid-move to sixdof-host (with --log) and to a `sixdof-ctl record`: each file ends with its
+    last complete line, holds everything up to its last flush (every second), and reads back with the
+    project's reader, with canplayer and with a CSV parser; a second recording stopped by SIGTERM ends
+    with its last row."""
+    host_log, killed_csv, termed_csv = (os.path.join(rig.work, n) for n in ("host.log", "killed.csv", "term.csv"))
+    rig.host_args += ["--log", host_log]
+    rig.start()
+    killed = rig.ctl_background("record", killed_csv)
+    termed = rig.ctl_background("record", termed_csv)
+    mover = moving(rig)
+    time.sleep(2.5)
+    kill_us = int(time.time() * 1e6)
+    for p in (killed, rig.procs["host"]):
+        p.kill()
+        p.wait(timeout=10)
+    termed.send_signal(signal.SIGTERM)
+    check(termed.wait(timeout=10) == 0, "sixdof-ctl record did not exit 0 on SIGTERM")
+    # The move's client notices the controller is gone: no Status for its --timeout (1 s), exit 4.
+    check(mover.wait(timeout=10) == 4, "the move did not exit 4 when the controller went silent")
+    rig.stop()
+    with open(host_log) as f:
+        text = f.read()
+    check(text.endswith("\n"), "the frame log ends in the middle of a line")
+    frames = read_log(host_log)  # the project's reader: every line a candump -L line
+    check(len(frames) == text.count("\n"), "a line of the frame log did not parse")
+    behind = kill_us - frames[-1].t
+    print(f"frame log: {len(frames)} frames, the last {behind / 1e6:.2f} s before kill -9")
+    check(behind <= 1000000 + 2 * STALL_US, f"the frame log ends {behind} us before the kill: a flush was missed")
+    r = subprocess.run(["canplayer", "-I", host_log, f"{rig.iface}={rig.iface}"], capture_output=True, text=True,
+                       timeout=60)
+    check(r.returncode == 0, f"canplayer could not replay the frame log: {r.stderr.strip()}")
+    for path, how in ((killed_csv, "kill -9"), (termed_csv, "SIGTERM")):
+        with open(path, newline="") as f:
+            text = f.read()
+        check(text.endswith("\n"), f"the recording stopped by {how} ends in the middle of a line")
+        rows = list(csv.reader(io.StringIO(text)))
+        check(rows[0][:2] == ["t", "ref_x"] and len(rows) > 10, f"{how}: {len(rows)} rows, header {rows[0]}")
+        for n, row in enumerate(rows[1:], 2):
+            check(len(row) == len(rows[0]) and all(math.isfinite(float(v)) for v in row[:13]),
+                  f"{path}:{n}: not a recording row: {row}")
+        print(f"recording stopped by {how}: {len(rows) - 1} rows up to t = {rows[-1][0]} s")
 
 
 def case_malformed(rig):

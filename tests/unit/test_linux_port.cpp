@@ -5,6 +5,7 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <unistd.h>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -262,6 +263,42 @@ TEST(CandumpLog, WritesOneLinePerFrameAndTruncatesOnOpen) {
   STRCMP_EQUAL("(1734567892.000000) can1 701#00\n", file.text().c_str());
 }
 
+// What is on the disk before a flush (what kill -9 leaves) is always whole lines: the buffer goes out
+// only as complete lines, and everything written before the last flush is there.
+TEST(CandumpLog, BetweenFlushesTheFileHoldsWholeLinesOnly) {
+  TempPath file;
+  CandumpLog log;
+  CHECK_TRUE(log.open(file.path.c_str(), "vcan0"));
+  size_t seen = 0;
+  int grew = 0;
+  for (int i = 0; i < 3000; ++i) {
+    log.write(frame(0x181 + (i % 6), uint8_t(i % 9)), 1734567890000000u + uint64_t(i) * 250u);
+    const std::string t = file.text();
+    if (t.size() != seen) {
+      ++grew;
+      seen = t.size();
+      CHECK_EQUAL('\n', t.back());
+    }
+  }
+  CHECK_TRUE(grew >= 2);  // the buffer filled and went out more than once, before any flush
+  const size_t before_flush = seen;
+  log.flush();
+  const std::string t = file.text();
+  CHECK_TRUE(t.size() > before_flush);
+  CHECK_EQUAL(3000, int(std::count(t.begin(), t.end(), '\n')));
+  log.close();
+  CHECK_FALSE(log.failed());
+}
+
+TEST(CandumpLog, AFullDiskIsAFailure) {
+  CandumpLog log;
+  CHECK_TRUE(log.open("/dev/full", "vcan0"));
+  log.write(frame(0x181, 8), 1734567890123456u);
+  CHECK_FALSE(log.failed());  // still in the buffer
+  log.flush();
+  CHECK_TRUE(log.failed());
+}
+
 TEST(CandumpLog, AnUnwritablePathIsRefused) {
   CandumpLog log;
   CHECK_FALSE(log.open("/nonexistent-sixdof-dir/bus.log", "vcan0"));
@@ -325,6 +362,6 @@ TEST(PeriodStats, WiderBinsSpanALongPeriod) {
   for (int i = 0; i < 10; ++i) stats->add(175000);
   CHECK_EQUAL(10u, stats->count_above(150000));
   CHECK_EQUAL(100u, stats->count_above(99974));  // the bins wholly above: 100000's bin starts at 100000
-  CHECK_EQUAL(100024u, stats->quantile(0.5));     // the upper edge of 100000's bin
+  CHECK_EQUAL(100024u, stats->quantile(0.5));    // the upper edge of 100000's bin
   CHECK_EQUAL(175000u, stats->max_us());
 }

@@ -175,8 +175,8 @@ int Client::status() {
   out_ << describe(node_.last_status()) << "\n";
   if (rows_ > before) {
     out_ << "pose";
-    for (int i = 0; i < 6; ++i) out_ << " " << kAxisNames[i] << " " << std::fixed << std::setprecision(3)
-                                     << shown(i, last_row_.actual[i]);
+    for (int i = 0; i < 6; ++i)
+      out_ << " " << kAxisNames[i] << " " << std::fixed << std::setprecision(3) << shown(i, last_row_.actual[i]);
     out_ << " (mm, deg)\n";
   }
   return faulted() ? exit_code::kFault : exit_code::kDone;
@@ -228,6 +228,12 @@ int Client::estop() {
   return exit_code::kDone;
 }
 
+int Client::silent_exit(const char* during) {
+  err_ << "sixdof-ctl: " << during << ": the controller went silent (no Status for " << std::fixed
+       << std::setprecision(1) << double(answer_timeout_us) / 1e6 << " s)\n";
+  return exit_code::kTimeout;
+}
+
 int Client::move(const MoveRequest& m) {
   if (!(m.speed >= 0.005 && m.speed <= 1)) {
     err_ << "sixdof-ctl: --speed must be 0.005..1\n";
@@ -271,14 +277,15 @@ int Client::move(const MoveRequest& m) {
           last_line = now_;
           double d = 0;
           for (int i = 0; i < 3; ++i) d += std::pow(target[i] - double(last_row_.actual[i]), 2);
-          out_ << "\r\033[Kmoving " << std::fixed << std::setprecision(1) << double(now_ - start) / 1e6
-               << " s, " << std::setprecision(3) << std::sqrt(d) * 1e3 << " mm to go" << std::flush;
+          out_ << "\r\033[Kmoving " << std::fixed << std::setprecision(1) << double(now_ - start) / 1e6 << " s, "
+               << std::setprecision(3) << std::sqrt(d) * 1e3 << " mm to go" << std::flush;
         }
-        return faulted() || (s.move_id == id && !s.move_active && at_rest(s));
+        return faulted() || silent() || (s.move_id == id && !s.move_active && at_rest(s));
       },
       move_timeout_us);
   if (terminal_) out_ << "\r\033[K";
   if (faulted()) return fault_exit("move");
+  if (silent()) return silent_exit("move");
   if (!done) {
     err_ << "sixdof-ctl: move: not finished in " << move_timeout_us / 1000000 << " s\n";
     return exit_code::kTimeout;
@@ -319,11 +326,13 @@ int Client::stream(const std::vector<StreamPoint>& points) {
       return exit_code::kRefused;
     }
     if (faulted()) return fault_exit("stream");
+    if (silent()) return silent_exit("stream");
   }
   // The last set-point was sent: a controlled stop there, then at rest.
   const hal::CanFrame stop = node_.mode_frame(ModeCommandCode::Stop);
   node_.send(stop);
-  if (!wait([&] { return faulted() || at_rest(node_.last_status()); }, 10000000)) {
+  if (!wait([&] { return faulted() || silent() || at_rest(node_.last_status()); }, 10000000) || silent()) {
+    if (silent()) return silent_exit("stream");
     err_ << "sixdof-ctl: stream: not at rest 10 s after the last set-point\n";
     return exit_code::kTimeout;
   }
@@ -333,22 +342,30 @@ int Client::stream(const std::vector<StreamPoint>& points) {
   return exit_code::kDone;
 }
 
-int Client::watch(std::ostream* csv, double seconds) {
+int Client::watch(RecordSink* csv, double seconds) {
   if (const int c = connect()) return c;
   const uint64_t start = now_;
+  uint64_t flushed = now_;
   if (csv != nullptr) {
-    *csv << "t";
+    std::string header = "t";
     for (const char* k : {"ref", "act"})
-      for (const char* a : kAxisNames) *csv << "," << k << "_" << a;
-    *csv << ",state,fault\n";
+      for (const char* a : kAxisNames) header += std::string(",") + k + "_" + a;
+    csv->line(header + ",state,fault\n");
+    csv->flush();
   }
   on_row_ = [&](const sim::TelemetryRow& r) {
     const protocol::Status& s = node_.last_status();
     if (csv != nullptr) {
-      *csv << std::setprecision(9) << double(r.time_us - start) / 1e6;
-      for (float v : r.reference) *csv << "," << v;
-      for (float v : r.actual) *csv << "," << v;
-      *csv << "," << state_name(s.state) << "," << fault_name(s.fault) << "\n";
+      std::ostringstream row;
+      row << std::setprecision(9) << double(r.time_us - start) / 1e6;
+      for (float v : r.reference) row << "," << v;
+      for (float v : r.actual) row << "," << v;
+      row << "," << state_name(s.state) << "," << fault_name(s.fault) << "\n";
+      csv->line(row.str());
+      if (now_ - flushed >= 1000000) {
+        csv->flush();
+        flushed = now_;
+      }
       return;
     }
     if (terminal_) out_ << "\r\033[K";
@@ -367,7 +384,13 @@ int Client::watch(std::ostream* csv, double seconds) {
   }
   on_row_ = nullptr;
   if (terminal_ && csv == nullptr) out_ << "\n";
-  if (csv != nullptr) csv->flush();
+  if (csv != nullptr) {
+    csv->flush();
+    if (csv->failed()) {
+      err_ << "sixdof-ctl: record: a write to the CSV file failed (disk full?)\n";
+      return exit_code::kUsage;
+    }
+  }
   return exit_code::kDone;
 }
 

@@ -38,6 +38,18 @@ struct StreamPoint {
 /// increasing; '#' starts a comment line. Throws std::invalid_argument naming the line and the reason.
 std::vector<StreamPoint> read_stream_csv(std::istream& in, const std::string& name);
 
+/// Where `record` writes its CSV: whole lines, flushed once a second of telemetry and at the end, so a
+/// recording cut short ends with its last complete line (sixdof-ctl: a LineFile, ports/linux/line_file.hpp).
+class RecordSink {
+ public:
+  virtual void line(const std::string& text) = 0;  ///< one line, with its newline
+  virtual void flush() = 0;
+  virtual bool failed() const = 0;  ///< a write failed (disk full, …)
+
+ protected:
+  ~RecordSink() = default;
+};
+
 class Client final : private sim::SupervisorNode::Listener {
  public:
   /// Waits for the next event and handles it (node.cycle); returns the time in µs, or false when asked
@@ -52,9 +64,9 @@ class Client final : private sim::SupervisorNode::Listener {
   int estop();
   int move(const MoveRequest& request);
   int stream(const std::vector<StreamPoint>& points);
-  /// Telemetry: one line per frame (or refreshed in place on a terminal); to `csv` when it is open.
-  /// Runs until the pump stops, or for `seconds` (0: forever).
-  int watch(std::ostream* csv, double seconds);
+  /// Telemetry: one line per frame (or refreshed in place on a terminal); to `csv` when given (exit 2
+  /// when a write to it failed). Runs until the pump stops, or for `seconds` (0: forever).
+  int watch(RecordSink* csv, double seconds);
 
   sim::SupervisorNode& node() { return node_; }
   /// How long the controller has to answer a command, and to be heard at all, µs.
@@ -63,6 +75,11 @@ class Client final : private sim::SupervisorNode::Listener {
 
  private:
   void on_telemetry(const sim::TelemetryRow& r) override;
+  void on_status(const protocol::Status&) override { last_status_us_ = now_; }
+  /// No Status from the controller for answer_timeout_us (it died or left the bus): exit 4, not a wait
+  /// of move_timeout_us.
+  bool silent() const { return now_ - last_status_us_ > answer_timeout_us; }
+  int silent_exit(const char* during);
   bool pump(uint64_t* now);
   /// Pumps until done() or the timeout; false on timeout or stop.
   bool wait(const std::function<bool()>& done, uint64_t timeout_us);
@@ -78,7 +95,7 @@ class Client final : private sim::SupervisorNode::Listener {
   std::ostream& out_;
   std::ostream& err_;
   bool terminal_;
-  uint64_t now_ = 0;
+  uint64_t now_ = 0, last_status_us_ = 0;
   sim::TelemetryRow last_row_;
   uint32_t rows_ = 0;
   std::function<void(const sim::TelemetryRow&)> on_row_;

@@ -8,14 +8,17 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <fstream>
+#include <cerrno>
+#include <cstring>
 #include <iostream>
 #include <sstream>
 
 #include "ports/linux/candump_log.hpp"
+#include "ports/linux/line_file.hpp"
 #include "ports/linux/monotonic_clock.hpp"
 #include "ports/linux/periodic_loop.hpp"
 #include "ports/linux/socketcan_bus.hpp"
+#include "tools/common/byte_files.hpp"
 #include "tools/common/tool_main.hpp"
 #include "tools/ctl/client.hpp"
 
@@ -26,6 +29,14 @@ namespace {
 
 SocketCanBus bus;
 PeriodicLoop loop;
+
+/// `record`'s CSV file, in whole lines (ports/linux/line_file.hpp).
+struct RecordFile final : RecordSink {
+  LineFile file;
+  void line(const std::string& text) override { file.append(text.data(), text.size()); }
+  void flush() override { file.flush(); }
+  bool failed() const override { return file.failed(); }
+};
 
 Vector6<double> parse_pose(const std::string& text) {
   std::istringstream in(text);
@@ -83,75 +94,69 @@ int main(int argc, char** argv) {
   std::string record_path;
   record->add_option("file", record_path, "CSV to write")->required();
   double duration = 0;
-  watch->add_option("--duration", duration, "stop after this many seconds");
-  record->add_option("--duration", duration, "stop after this many seconds");
-  if (int code = 0; !parse_command_line(cli, argc, argv, &code)) return code;  // kDone or kUsage
-
-  std::vector<StreamPoint> points;
-  std::ofstream csv;
-  try {
-    if (move->parsed()) {
-      request.pose = parse_pose(pose_text);
-      request.profile = profile == "scurve" ? protocol::MotionProfile::SCurve : protocol::MotionProfile::Trapezoid;
+  watch->add_option("--duration", duration, "stop after this many seconds")->check(in_range(0, kMaxDurationS, "s"));
+  record->add_option("--duration", duration, "stop after this many seconds")->check(in_range(0, kMaxDurationS, "s"));
+  // Anything thrown (a malformed pose, a broken CSV file) is exit 2 (kUsage) with its message.
+  return run_tool(cli, argc, argv, [&] {
+    std::vector<StreamPoint> points;
+    static RecordFile csv;
+    {
+      if (move->parsed()) {
+        request.pose = parse_pose(pose_text);
+        request.profile = profile == "scurve" ? protocol::MotionProfile::SCurve : protocol::MotionProfile::Trapezoid;
+      }
+      if (stream->parsed()) {  // a regular file of at most 256 MiB: a pipe or /dev/zero would never end
+        std::istringstream in(read_input_file(stream_path, size_t(256) << 20, "a CSV file of set-points"));
+        points = read_stream_csv(in, stream_path);
+      }
     }
-    if (stream->parsed()) {
-      std::ifstream in(stream_path);
-      if (!in) throw std::invalid_argument(stream_path + ": cannot be read");
-      points = read_stream_csv(in, stream_path);
-    }
-  } catch (const std::exception& e) {
-    std::cerr << "sixdof-ctl: " << e.what() << "\n";
-    return exit_code::kUsage;
-  }
-  if (record->parsed()) {
-    csv.open(record_path);
-    if (!csv) {
-      std::cerr << "sixdof-ctl: " << record_path << ": cannot be written\n";
+    if (record->parsed() && !csv.file.open(record_path.c_str())) {
+      std::cerr << "sixdof-ctl: " << printable(record_path) << ": cannot be written: " << std::strerror(errno) << "\n";
       return exit_code::kUsage;
     }
-  }
 
-  if (!bus.open(interface.c_str())) {
-    std::cerr << "sixdof-ctl: " << bus.error() << "\n";
-    return exit_code::kTimeout;
-  }
-  // Every 10 ms: the frames that came (Status every 20 ms at the default rate), the heartbeat, the next
-  // command. No wake-up per frame: on a busy bus that would cost more than everything else.
-  if (!loop.open(10000, -1)) {
-    std::cerr << "sixdof-ctl: " << loop.error() << "\n";
-    return exit_code::kTimeout;
-  }
-  static MonotonicClock clock;
-  static Client* client = nullptr;
-  Client c(
-      bus,
-      [](uint64_t* now) {
-        PeriodicLoop::Event e;
-        while ((e = loop.wait()) != PeriodicLoop::Event::Tick) {
-          if (e == PeriodicLoop::Event::Stop || e == PeriodicLoop::Event::Error) return false;
-        }
-        *now = clock.now_us();
-        static uint64_t last_rejoin = 0;
-        rejoin_if_down(bus, *now, &last_rejoin);
-        client->node().cycle(*now);
-        return true;
-      },
-      std::cout, std::cerr, isatty(STDOUT_FILENO) != 0);
-  client = &c;
-  c.answer_timeout_us = uint64_t(timeout_s * 1e6);
+    if (!bus.open(interface.c_str())) {
+      std::cerr << "sixdof-ctl: " << bus.error() << "\n";
+      return exit_code::kTimeout;
+    }
+    // Every 10 ms: the frames that came (Status every 20 ms at the default rate), the heartbeat, the next
+    // command. No wake-up per frame: on a busy bus that would cost more than everything else.
+    if (!loop.open(10000, -1)) {
+      std::cerr << "sixdof-ctl: " << loop.error() << "\n";
+      return exit_code::kTimeout;
+    }
+    static MonotonicClock clock;
+    static Client* client = nullptr;
+    Client c(
+        bus,
+        [](uint64_t* now) {
+          PeriodicLoop::Event e;
+          while ((e = loop.wait()) != PeriodicLoop::Event::Tick) {
+            if (e == PeriodicLoop::Event::Stop || e == PeriodicLoop::Event::Error) return false;
+          }
+          *now = clock.now_us();
+          static uint64_t last_rejoin = 0;
+          rejoin_if_down(bus, *now, &last_rejoin);
+          client->node().cycle(*now);
+          return true;
+        },
+        std::cout, std::cerr, isatty(STDOUT_FILENO) != 0);
+    client = &c;
+    c.answer_timeout_us = uint64_t(timeout_s * 1e6);
 
-  const std::string name = cli.get_subcommands().front()->get_name();
-  if (name == "status") return c.status();
-  if (name == "arm") return c.mode(protocol::ModeCommandCode::Arm);
-  if (name == "disarm") return c.mode(protocol::ModeCommandCode::Disarm);
-  if (name == "stop") return c.mode(protocol::ModeCommandCode::Stop);
-  if (name == "mode")
-    return c.mode(law == "mpc" ? protocol::ModeCommandCode::SelectMpc : protocol::ModeCommandCode::SelectPi);
-  if (name == "reset") return c.reset();
-  if (name == "estop") return c.estop();
-  if (name == "move") return c.move(request);
-  if (name == "stream") return c.stream(points);
-  if (name == "watch") return c.watch(nullptr, duration);
-  if (name == "record") return c.watch(&csv, duration);
-  return exit_code::kUsage;
+    const std::string name = cli.get_subcommands().front()->get_name();
+    if (name == "status") return c.status();
+    if (name == "arm") return c.mode(protocol::ModeCommandCode::Arm);
+    if (name == "disarm") return c.mode(protocol::ModeCommandCode::Disarm);
+    if (name == "stop") return c.mode(protocol::ModeCommandCode::Stop);
+    if (name == "mode")
+      return c.mode(law == "mpc" ? protocol::ModeCommandCode::SelectMpc : protocol::ModeCommandCode::SelectPi);
+    if (name == "reset") return c.reset();
+    if (name == "estop") return c.estop();
+    if (name == "move") return c.move(request);
+    if (name == "stream") return c.stream(points);
+    if (name == "watch") return c.watch(nullptr, duration);
+    if (name == "record") return c.watch(&csv, duration);
+    return exit_code::kUsage;
+  });
 }

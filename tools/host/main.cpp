@@ -7,7 +7,6 @@
 // stderr).
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <optional>
 
@@ -17,6 +16,7 @@
 #include "ports/linux/periodic_loop.hpp"
 #include "ports/linux/socketcan_bus.hpp"
 #include "ports/linux/stderr_log.hpp"
+#include "tools/common/output_file.hpp"
 #include "tools/common/tool_main.hpp"
 #include "tools/host/host_image.hpp"
 
@@ -53,9 +53,7 @@ void write_stats(const std::string& path, const std::string& interface, uint32_t
   if (path == "-") {
     std::cout << j.str();
   } else {
-    std::ofstream f(path);
-    f << j.str();
-    if (!f) std::cerr << "sixdof-host: " << path << ": cannot write the statistics\n";
+    write_file(path, j.str());  // complete or not at all (output_file.hpp); a failure is exit 2
   }
 }
 
@@ -71,73 +69,76 @@ int main(int argc, char** argv) {
   cli.add_option("--can", interface, "SocketCAN interface (vcan0, can0)")->required();
   cli.add_option("--config", o.config_path, "platform TOML (default: the compiled-in image)");
   cli.add_option("--gains", o.gains_path, "gain table .bin (default: the compiled-in one)");
-  cli.add_option("--rate", o.rate_hz, "control rate, Hz (default: the configuration's)");
+  cli.add_option("--rate", o.rate_hz, "control rate, Hz (default: the configuration's)")
+      ->check(in_range(1, 10000, "Hz"));
   cli.add_option("--log", log_path, "write every frame sent and received, candump -L format");
   cli.add_flag("--realtime", realtime, "SCHED_FIFO, locked memory");
-  cli.add_option("--cpu", cpu, "with --realtime: pin to this CPU");
-  cli.add_option("--duration", duration, "stop after this many seconds, as on SIGTERM (0: run until a signal)");
+  cli.add_option("--cpu", cpu, "with --realtime: pin to this CPU")->check(CLI::Range(0, 1023));
+  cli.add_option("--duration", duration, "stop after this many seconds, as on SIGTERM (0: run until a signal)")
+      ->check(in_range(0, kMaxDurationS, "s"));
   cli.add_option("--stats", stats_path, "at exit, write the loop's statistics as JSON (- for stdout)");
-  if (int code = 0; !parse_command_line(cli, argc, argv, &code)) return code;
-
-  static HostImage image;
-  try {
+  // Anything thrown (a file the firmware would refuse, an output that cannot be written) is exit 2.
+  return run_tool(cli, argc, argv, [&] {
+    static HostImage image;
     build_host_image(o, &image);
-  } catch (const std::exception& e) {
-    std::cerr << "sixdof-host: " << e.what() << "\n";
-    return 2;
-  }
-  for (const std::string& n : image.notes) std::cerr << "sixdof-host: " << n << "\n";
+    // The statistics' file is checked now, not after a run of hours: its folder exists and is writable.
+    if (!stats_path.empty() && stats_path != "-") OutputFile{stats_path};
+    for (const std::string& n : image.notes) std::cerr << "sixdof-host: " << n << "\n";
 
-  if (!bus.open(interface.c_str())) {
-    std::cerr << "sixdof-host: " << bus.error() << "\n";
-    return 1;
-  }
-  if (!log_path.empty()) {
-    if (!frame_log.open(log_path.c_str(), interface.c_str())) {
-      std::cerr << "sixdof-host: " << log_path << ": cannot be written\n";
+    if (!bus.open(interface.c_str())) {
+      std::cerr << "sixdof-host: " << bus.error() << "\n";
+      return 1;
+    }
+    if (!log_path.empty()) {
+      if (!frame_log.open(log_path.c_str(), interface.c_str())) {
+        std::cerr << "sixdof-host: " << log_path << ": cannot be written\n";
+        return 2;
+      }
+      bus.set_log(&frame_log);
+    }
+    const uint32_t period = period_us(image.image.config);
+    // The frames are polled once per period, right before the tick (as on the MCU): no wake-up per frame,
+    // and an E-stop still reaches every drive within one period.
+    if (!loop.open(period, -1)) {
+      std::cerr << "sixdof-host: " << loop.error() << "\n";
+      return 1;
+    }
+    if (realtime) {
+      char message[256];
+      if (!apply_realtime(80, cpu, message, sizeof message))
+        std::cerr << "sixdof-host: --realtime: " << message << "; running without it\n";
+    }
+
+    static MonotonicClock clock;
+    static StderrLog log("sixdof-host");
+    app.emplace(bus, image.image, &clock, nullptr, &log);
+    const uint64_t started = clock.now_us();
+    app->start(started);
+    std::cerr << "sixdof-host: running on " << interface << " at " << 1e6 / period << " Hz\n";
+
+    uint64_t last_flush = started;
+    for (;;) {
+      const PeriodicLoop::Event e = loop.wait();
+      if (e == PeriodicLoop::Event::Stop || e == PeriodicLoop::Event::Error) break;
+      const uint64_t now = loop.last_tick_us();  // the App measures the same periods as the loop
+      app->poll(now);
+      app->tick(now);
+      compute.add(app->stats().compute_us);  // poll + tick, as the App measured it
+      if (now - last_flush >= 1000000) {
+        frame_log.flush();
+        last_flush = now;
+      }
+      if (duration > 0 && double(now - started) >= duration * 1e6) break;
+    }
+    const uint64_t ended = clock.now_us();
+    app->shut_down(ended);
+    if (loop.stop_signal() != 0) std::cerr << "sixdof-host: signal " << loop.stop_signal() << ": drives stopped\n";
+    frame_log.close();
+    if (!stats_path.empty()) write_stats(stats_path, interface, period, started, ended);
+    if (frame_log.failed()) {
+      std::cerr << "sixdof-host: " << printable(log_path) << ": a write to the frame log failed (disk full?)\n";
       return 2;
     }
-    bus.set_log(&frame_log);
-  }
-  const uint32_t period = period_us(image.image.config);
-  // The frames are polled once per period, right before the tick (as on the MCU): no wake-up per frame,
-  // and an E-stop still reaches every drive within one period.
-  if (!loop.open(period, -1)) {
-    std::cerr << "sixdof-host: " << loop.error() << "\n";
-    return 1;
-  }
-  if (realtime) {
-    char message[256];
-    if (!apply_realtime(80, cpu, message, sizeof message))
-      std::cerr << "sixdof-host: --realtime: " << message << "; running without it\n";
-  }
-
-  static MonotonicClock clock;
-  static StderrLog log("sixdof-host");
-  app.emplace(bus, image.image, &clock, nullptr, &log);
-  const uint64_t started = clock.now_us();
-  app->start(started);
-  std::cerr << "sixdof-host: running on " << interface << " at " << 1e6 / period << " Hz\n";
-
-  uint64_t last_flush = started;
-  for (;;) {
-    const PeriodicLoop::Event e = loop.wait();
-    if (e == PeriodicLoop::Event::Stop || e == PeriodicLoop::Event::Error) break;
-    const uint64_t now = loop.last_tick_us();  // the App measures the same periods as the loop
-    app->poll(now);
-    app->tick(now);
-    compute.add(app->stats().compute_us);  // poll + tick, as the App measured it
-    if (now - last_flush >= 1000000) {
-      frame_log.flush();
-      last_flush = now;
-    }
-    if (duration > 0 && double(now - started) >= duration * 1e6) break;
-  }
-  const uint64_t ended = clock.now_us();
-  app->shut_down(ended);
-  if (loop.stop_signal() != 0) std::cerr << "sixdof-host: signal " << loop.stop_signal() << ": drives stopped\n";
-  frame_log.flush();
-  frame_log.close();
-  if (!stats_path.empty()) write_stats(stats_path, interface, period, started, ended);
-  return 0;
+    return 0;
+  });
 }
