@@ -352,10 +352,19 @@ AckReason App::on_move(const protocol::MoveExecute& m, uint64_t now) {
   const SupervisorState s = supervisor_.state();
   if (s == SupervisorState::Running || s == SupervisorState::Stopping) return AckReason::Busy;
   if (s != SupervisorState::Idle || !supervisor_.armed() || !supervisor_heartbeat_ok()) return AckReason::WrongState;
+  // A move's id must be ahead of the last executed one (8-bit serial-number arithmetic, RFC 1982: up to
+  // 127 ahead), so neither a replayed Execute nor the three frames of an earlier move replayed later start
+  // it again (README "Who can command the platform").
+  if (moved_ && (m.move_id == last_move_id_ || uint8_t(m.move_id - last_move_id_) >= 128))
+    return AckReason::MoveIdMismatch;
   Vector6<float> target;
   if (!session_.target(m.move_id, &target)) return AckReason::MoveIdMismatch;
   const AckReason reason = motion_.move(target, m, now, supervisor_);
-  if (reason == AckReason::None) session_.use_target();  // a target is executed once
+  if (reason == AckReason::None) {
+    session_.use_target();  // a target is executed once
+    moved_ = true;
+    last_move_id_ = m.move_id;
+  }
   return reason;
 }
 

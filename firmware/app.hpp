@@ -137,6 +137,8 @@ class App {
   FirmwareConfigError config_error_ = FirmwareConfigError::None;
   GainTableError gain_error_ = GainTableError::None;
   int8_t gain_axis_ = -1;
+  bool moved_ = false;  ///< a move was executed since start: the next id must be ahead of last_move_id_
+  uint8_t last_move_id_ = 0;
 
   // Cycle bookkeeping.
   CycleStatistics timing_;  ///< cycles, overruns, period and compute times (the rest comes from the parts)
