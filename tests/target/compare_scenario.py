@@ -3,6 +3,7 @@
 
 usage: compare_scenario.py --qemu qemu-system-arm --elf sixdof-mps2-an386.elf --host sixdof-board-scenario
        [--max-mean-instructions N]   (the budget of the App's own instructions per cycle)
+       [--json FILE]                 (the image's instruction figures, for tools/bench/bench_report.py)
 Runs the scenario of ports/sim/board_scenario.hpp both ways and asserts: both end `scenario ok=1`; the
 same phases with the same ok flags, the same number of cycles and the same supervisor transitions
 (from, to, reason) in the same order; the cumulative errors within 3 % (+0.02) and the final errors
@@ -19,6 +20,7 @@ above it. The bring-up cycle (~140,000: the FK cold start and the homing plan) i
 budgeted: it happens once per start or reset, with the drives disabled.
 """
 import argparse
+import json
 import re
 import subprocess
 import sys
@@ -46,6 +48,7 @@ def main():
     ap.add_argument("--elf", required=True)
     ap.add_argument("--host", required=True)
     ap.add_argument("--max-mean-instructions", type=int)
+    ap.add_argument("--json", help="write the instructions per cycle (run and phases) to this file")
     a = ap.parse_args()
     target = run([a.qemu, "-M", "mps2-an386", "-nographic", "-semihosting-config", "enable=on,target=native",
                   "-icount", "shift=0", "-kernel", a.elf], "the QEMU image")
@@ -88,6 +91,10 @@ def main():
             print(f"instructions per cycle, mean of {what}: {mean} (budget {budget})")
             if mean > budget:
                 failures.append(f"mean of {what}: {mean} instructions per cycle exceeds {budget}")
+    if a.json:
+        with open(a.json, "w") as f:
+            json.dump({"run": ipc[0] if ipc else None, "budget": a.max_mean_instructions, "failures": failures,
+                       "phases": [{k: p[k] for k in p if k != "transitions"} for p in t_phases]}, f, indent=1)
     for f in failures:
         print("FAILED: " + f)
     return 1 if failures else 0

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "tools/ade/ade_compare.hpp"
+#include "tools/bench/figures_json.hpp"
 #include "tools/gaingen/tune.hpp"
 
 int main(int argc, char** argv) {
@@ -34,6 +35,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0L, 100000000L));
   app.add_option("--tuning", tuning, "tuning TOML whose translation-group loss is the MPC problem")
       ->check(CLI::ExistingFile);
+  std::string json_path;
+  app.add_option("--json", json_path, "also write every run's best loss to this file (JSON, for bench_report.py)");
   CLI11_PARSE(app, argc, argv);
 
   try {
@@ -43,7 +46,8 @@ int main(int argc, char** argv) {
     options.pagmo_population = pagmo_pop;
     options.paper_population = paper_pop;
     options.lshade_population = lshade_pop;
-    sixdof::ade::run_comparison(sixdof::ade::standard_problems(dim), budget, seeds, std::cout, options);
+    std::vector<sixdof::ade::ProblemRuns> runs =
+        sixdof::ade::run_comparison(sixdof::ade::standard_problems(dim), budget, seeds, std::cout, options);
     // The problem ADE is for: the MPC weights of the translation group (x, y, z) on the
     // closed-loop simulation of the tuning scenario, 6-D [log10 P1 P2 Q1 Q2 R, N].
     const sixdof::TuneConfig config = sixdof::load_tune_config(tuning);
@@ -55,9 +59,14 @@ int main(int argc, char** argv) {
         }};
     const long budget_mpc = mpc_budget > 0 ? mpc_budget : config.ade.max_evaluations;
     std::printf("\nMPC tuning loss (%s), budget %ld evaluations\n", tuning.c_str(), budget_mpc);
-    sixdof::ade::run_comparison({mpc}, budget_mpc, seeds, std::cout, options);
+    for (auto& r : sixdof::ade::run_comparison({mpc}, budget_mpc, seeds, std::cout, options)) runs.push_back(r);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("\ntotal time %.2f s\n", seconds);
+    nlohmann::json figures = {{"seeds", seeds}, {"budget", budget}, {"mpc_budget", budget_mpc}, {"total_s", seconds}};
+    for (const sixdof::ade::ProblemRuns& r : runs)
+      for (const sixdof::ade::AlgorithmRuns& a : r.algorithms)
+        figures["problems"][r.problem][a.algorithm] = a.best_loss;
+    sixdof::bench::write_figures(json_path, figures);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sixdof-bench-ade: %s\n", e.what());
     return 2;

@@ -2,14 +2,14 @@
 
 # MPC gain rows vs the online solve of eq. 12; gain-table generation time (DESIGN §8).
 add_executable(sixdof-bench-mpc mpc_bench.cpp)
-target_link_libraries(sixdof-bench-mpc PRIVATE sixdof_gaingen CLI11::CLI11)
+target_link_libraries(sixdof-bench-mpc PRIVATE sixdof_gaingen CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(sixdof-bench-mpc PRIVATE SIXDOF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sixdof_warnings(sixdof-bench-mpc)
 
 # The cost of one control cycle of the firmware App on the simulated platform, whole and by part:
 # ns, and instructions under callgrind when valgrind is installed (see tools/sixdof bench cycle).
 add_executable(sixdof-bench-cycle cycle_bench.cpp callgrind.cpp)
-target_link_libraries(sixdof-bench-cycle PRIVATE sixdof_sim_board CLI11::CLI11)
+target_link_libraries(sixdof-bench-cycle PRIVATE sixdof_sim_board CLI11::CLI11 nlohmann_json::nlohmann_json)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _sixdof_build_type)
 target_compile_definitions(sixdof-bench-cycle PRIVATE
   SIXDOF_BUILD_TYPE="${CMAKE_BUILD_TYPE}"

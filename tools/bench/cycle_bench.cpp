@@ -37,6 +37,7 @@
 #include "firmware/default_image.hpp"
 #include "ports/sim/sim_board.hpp"
 #include "tools/bench/callgrind.hpp"
+#include "tools/bench/figures_json.hpp"
 #include "tools/bench/report.hpp"
 
 #ifndef SIXDOF_BUILD_TYPE
@@ -77,6 +78,7 @@ struct Options {
   std::set<std::string> parts;  ///< empty: all
   bool callgrind_child = false;
   bool no_callgrind = false;
+  std::string json_path;  ///< --json: the figures also as JSON
   bool selected(const std::string& p) const { return parts.empty() || parts.count(p) > 0; }
 };
 
@@ -453,7 +455,10 @@ class Parts {
         const Record& r = rec(k);
         float sum = 0;
         for (int i = 0; i < kAxes; ++i)
-          sum += pi_[i].step(settings_.pi[i], r.reference(i), 0.0f /* the firmware PI: kv = 0 */, r.pose(i), settings_.ts, settings_.limits[i]).velocity;
+          sum += pi_[i]
+                     .step(settings_.pi[i], r.reference(i), 0.0f /* the firmware PI: kv = 0 */, r.pose(i), settings_.ts,
+                           settings_.limits[i])
+                     .velocity;
         return sum;
       });
     }
@@ -728,7 +733,7 @@ const PartRow kRows[] = {
 };
 
 void report(const Scenario& s, const Parts& parts, const std::map<std::string, Measurement> (&m)[2],
-            const Instructions& ins, int passes) {
+            const Instructions& ins, int passes, nlohmann::json& figures) {
   const FirmwareConfig& c = s.image().config;
   const double divider = c.telemetry_divider > 0 ? c.telemetry_divider : 1;
   const Phase phases[3] = {Phase::Mpc, Phase::Pi, Phase::Stream};
@@ -761,6 +766,13 @@ void report(const Scenario& s, const Parts& parts, const std::map<std::string, M
     std::printf("  %-28s | %6zu | %8s %8s %8s %8s | %9s\n", labels[int(p)], w.n, num(w.mean).c_str(),
                 num(w.median).c_str(), num(w.p99).c_str(), num(w.max).c_str(),
                 num(ins.of(std::string("cycle/") + key(p))).c_str());
+    figures["whole"][key(p)] = {{"cycles", w.n},
+                                {"mean_ns", w.mean},
+                                {"median_ns", w.median},
+                                {"p99_ns", w.p99},
+                                {"max_ns", w.max},
+                                {"ir", ins.of(std::string("cycle/") + key(p))},
+                                {"fk_iterations", fk_iterations[int(p)]}};
   }
   std::printf("  per cycle (MPC / PI / stream): FK iterations %.2f / %.2f / %.2f, drive frames received\n",
               fk_iterations[0], fk_iterations[1], fk_iterations[2]);
@@ -785,6 +797,7 @@ void report(const Scenario& s, const Parts& parts, const std::map<std::string, M
       const double instr = ins.of(name + "/" + key(phases[i]));
       line += format(" %8s %7s %8s%s", num(st.mean).c_str(), num(st.median).c_str(), num(instr).c_str(),
                      i == 0 ? " |" : "");
+      figures["stages"][name][key(phases[i])] = {{"median_ns", st.median}, {"ir", instr}};
       if ((i == 0 && name == "pi") || (i == 1 && name == "mpc")) continue;
       // One cycle's share: telemetry goes out every telemetry_divider-th cycle; a receive per command frame.
       const double weight = name == "encode" ? 1.0 / divider : name == "decode" ? commands_per_cycle[i] : 1.0;
@@ -838,6 +851,9 @@ void report(const Scenario& s, const Parts& parts, const std::map<std::string, M
     std::printf("  whole cycle without the simulated CAN (the port's) = %s Ir with MPC, %s with PI.\n",
                 num(ins.of("cycle/mpc") - ins.of("bus/mpc")).c_str(),
                 num(ins.of("cycle/pi") - ins.of("bus/pi")).c_str());
+    figures["design_row_ir"] = design;
+    figures["app_without_bus_ir"] = {{"mpc", ins.of("cycle/mpc") - ins.of("bus/mpc")},
+                                     {"pi", ins.of("cycle/pi") - ins.of("bus/pi")}};
     std::printf("  The whole-cycle Ir have %.0f Ir of the two collection toggles per cycle subtracted; the callgrind\n",
                 ins.toggle_pair);
     auto calls = [&](const char* k) { return ins.calls.count(k) ? ins.calls.at(k) : size_t(0); };
@@ -846,6 +862,7 @@ void report(const Scenario& s, const Parts& parts, const std::map<std::string, M
         ins.seconds, calls("cycle/mpc"), calls("cycle/pi"), calls("cycle/stream"));
   } else {
     std::printf("  Instructions (Ir) unavailable: %s.\n", ins.error.c_str());
+    figures["ir_unavailable"] = ins.error;
   }
 }
 
@@ -909,8 +926,17 @@ int run_main(const Options& o) {
     for (const std::string& p : o.parts) args.insert(args.end(), {"--part", p});
     ins = run_under_callgrind(args);
   }
-  report(s, parts, m, ins, o.passes);
-  std::printf("\ntotal %.1f s\n", std::chrono::duration<double>(SteadyClock::now() - t_start).count());
+  nlohmann::json figures;
+  figures["bus_load"] = {{"measured", st.bus_load},
+                         {"computed", bus_load(s.image().config)},
+                         {"limit", s.image().config.bus_load_limit},
+                         {"ts_s", s.image().config.ts}};
+  figures["mismatches"] = x.fk + x.jacobian + x.reference + x.mpc + x.legs;
+  report(s, parts, m, ins, o.passes, figures);
+  const double total = std::chrono::duration<double>(SteadyClock::now() - t_start).count();
+  std::printf("\ntotal %.1f s\n", total);
+  figures["total_s"] = total;
+  write_figures(o.json_path, figures);
   return 0;
 }
 
@@ -928,6 +954,7 @@ int main(int argc, char** argv) {
   cli.add_option("--passes", o.passes, "calls of the recorded cycles per isolated stage")->check(CLI::Range(1, 1000));
   cli.add_option("--part", parts, "measure only these parts")
       ->check(CLI::IsMember(std::vector<std::string>(std::begin(kParts), std::end(kParts))));
+  cli.add_option("--json", o.json_path, "also write the figures to this file (JSON, for tools/bench/bench_report.py)");
   cli.add_flag("--no-callgrind", o.no_callgrind, "do not rerun under valgrind for the instruction counts");
   cli.add_flag("--callgrind-child", o.callgrind_child, "internal: the run under callgrind")->group("");
   CLI11_PARSE(cli, argc, argv);

@@ -67,21 +67,23 @@ def main():
     where = os.environ.get("SIXDOF_VCAN_WAY", "kernel")
     print(f"== sixdof-host on vcan0 with six simulated drives, {a.seconds:g} s per rate "
           f"(measured {'in a VM: ' + where if IN_VM else 'on the running kernel'}; all --realtime)")
-    results = {}
-    try:
-        for rate in (250, 500):
+    results, failed = {}, {}  # a rate that fails is reported; the other one's figures are kept
+    for rate in (250, 500):
+        try:
             results[rate] = measure(os.path.abspath(a.tools), os.path.join(work, str(rate)), rate, a.seconds)
-    except (Failure, subprocess.CalledProcessError) as e:
-        print(f"host_bench: {e} (logs in {work})", file=sys.stderr)
+        except (Failure, subprocess.CalledProcessError) as e:
+            print(f"host_bench: {rate} Hz: {e} (logs in {work})", file=sys.stderr)
+            failed[rate] = str(e)
+    if not results:
         return 1
-    print(f"{'':26} | {'250 Hz host':>12} {'bare loop':>10} | {'500 Hz host':>12} {'bare loop':>10}")
+    print(f"{'':26} |" + " |".join(f" {f'{r} Hz host':>12} {'bare loop':>10}" for r in results))
 
     def row(name, host, bare, fmt="{:12.0f}", bfmt="{:10.0f}"):
         cells = []
-        for rate in (250, 500):
+        for rate in results:
             h, b = results[rate]
             cells.append(fmt.format(host(h)) + " " + (bfmt.format(bare(b)) if bare else " " * 10))
-        print(f"{name:26} | {cells[0]} | {cells[1]}")
+        print(f"{name:26} | " + " | ".join(cells))
 
     row("achieved rate, Hz", lambda h: h["rate_hz"], lambda b: b["rate_hz"], "{:12.2f}", "{:10.2f}")
     for q in ("p50", "p99", "max"):
@@ -92,20 +94,20 @@ def main():
     row("compute p99, us", lambda h: h["compute"]["p99_us"], None)
     row("bus load from the log, %", lambda h: 100 * h["log_bus_load"], None, "{:12.1f}")
     row("bus load (firmware), %", lambda h: 100 * h["bus_load"], None, "{:12.1f}")
-    for rate in (250, 500):
+    for rate in results:
         h = results[rate][0]
         if not h["log_complete"]:
             print(f"{rate} Hz: the log is incomplete ({h['log_syncs']} SYNCs for {h['rate_hz']:.0f} Hz over the "
                   f"window): candump did not keep up, so its bus load is too low")
     ratios = {r: results[r][0]["period"]["p99_us"] / max(1, results[r][1]["period"]["p99_us"]) for r in results}
     states = {r: results[r][0]["state"] for r in results}
-    print(f"p99 ratio host/bare: 250 Hz {ratios[250]:.3f}, 500 Hz {ratios[500]:.3f} (DESIGN §8 target: <= 1.2); "
-          f"final state: 250 Hz {states[250]}, 500 Hz {states[500]}")
+    print("p99 ratio host/bare: " + ", ".join(f"{r} Hz {ratios[r]:.3f}" for r in results) +
+          " (DESIGN §8 target: <= 1.2); final state: " + ", ".join(f"{r} Hz {states[r]}" for r in results))
     with open(os.path.join(work, "bench.json"), "w") as f:
-        json.dump({"where": where, "seconds": a.seconds,
+        json.dump({"where": where, "seconds": a.seconds, "failed": failed,
                    "rates": {r: {"host": h, "bare_loop": b} for r, (h, b) in results.items()}}, f, indent=1)
-    print(f"figures and logs in {work}")
-    return 0
+    print(f"figures and logs in {work}" + "".join(f"; {r} Hz not measured: {e}" for r, e in failed.items()))
+    return 1 if failed else 0
 
 
 if __name__ == "__main__":

@@ -20,10 +20,11 @@
 #include <thread>
 #include <vector>
 
-#include "tools/bench/report.hpp"
 #include "platform/mpc.hpp"
 #include "platform/random.hpp"
+#include "tools/bench/figures_json.hpp"
 #include "tools/bench/mpc_online.hpp"
+#include "tools/bench/report.hpp"
 #include "tools/gaingen/gain_table_io.hpp"
 #include "tools/gaingen/mpc_gains.hpp"
 #include "tools/gaingen/tune.hpp"
@@ -235,9 +236,7 @@ Part1Row run_part1(int n, double ts, const Axis (&axes)[kAxes6], const Cases& c,
   return out;
 }
 
-
-
-void part1(int repeats, int samples, const TuneConfig& config) {
+void part1(int repeats, int samples, const TuneConfig& config, nlohmann::json& figures) {
   const double ts = config.scenario.ts;
   // Weights: the tuner's starting point, the geometric middle of the bounds of tuning.toml.
   MpcWeights mid;
@@ -281,12 +280,20 @@ void part1(int repeats, int samples, const TuneConfig& config) {
                 r.ns_online, r.ns_online / r.ns_rows, r.ops_rows, r.ops_online, op_ratio,
                 r.counts_checked ? "yes" : "NO", met ? "yes" : "no", r.diff_rows_online, r.err_rows, r.err_online,
                 note);
+    figures["horizons"].push_back({{"n", r.n},
+                                   {"ns_rows", r.ns_rows},
+                                   {"ns_online", r.ns_online},
+                                   {"ops_rows", r.ops_rows},
+                                   {"ops_online", r.ops_online},
+                                   {"ops_ratio", op_ratio},
+                                   {"counts_checked", r.counts_checked},
+                                   {"agree", agree}});
   }
   int crossover = 0;
   for (int n = 1; n <= kMpcMaxHorizon && crossover == 0; ++n) {
     if (double(online_flops(n)) >= kOpsTarget * double(gain_row_flops(n))) crossover = n;
   }
-  std::printf("\n  flops per axis: rows 4N + 7; online N^3 + 7N^2 + 30N + 10.\n");
+  std::printf("\n  flops per axis: rows 4N + 11; online N^3 + 7N^2 + 30N + 10.\n");
   std::printf("  target (gain rows >= %.0fx fewer operations than the online solve): met for N = %s;\n", kOpsTarget,
               met_list.empty() ? "none" : met_list.c_str());
   std::printf("  not met for N = %s. By the formulas it holds for every N >= %d.\n",
@@ -308,11 +315,14 @@ void part1(int repeats, int samples, const TuneConfig& config) {
     axes[a].w.p[0] = g.p[0], axes[a].w.p[1] = g.p[1], axes[a].w.q[0] = g.q[0], axes[a].w.q[1] = g.q[1];
     axes[a].w.r = g.r;
     std::printf(" %d", g.row.horizon);
+    figures["firmware_table"]["horizons"].push_back(g.row.horizon);
   }
   std::printf("):\n   ");
   for (int a = 0; a < kAxes6; a += 3) {
     const int n = table.axis[a].row.horizon;
     std::printf(" ops ratio at N = %d: %.1fx;", n, double(online_flops(n)) / double(gain_row_flops(n)));
+    figures["firmware_table"]["ops_ratio"].push_back(
+        {{"n", n}, {"ratio", double(online_flops(n)) / double(gain_row_flops(n))}});
   }
   std::printf("\n    rel. diff rows-onl, onl-dbl with these weights:");
   for (int n : kHorizons) {
@@ -349,7 +359,7 @@ TuneRun run_tune(TuneConfig config, int threads) {
   return out;
 }
 
-void part2(const TuneConfig& config, const std::string& config_path) {
+void part2(const TuneConfig& config, const std::string& config_path, nlohmann::json& figures) {
   const unsigned cores = std::thread::hardware_concurrency();
   std::printf("Part 2 - Gain-table generation for the default configuration\n");
   std::printf("  tune(load_tune_config(\"%s\")), as `sixdof-gaingen tune` does;\n", config_path.c_str());
@@ -394,7 +404,13 @@ void part2(const TuneConfig& config, const std::string& config_path) {
   if (committed) {
     const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(committed)), std::istreambuf_iterator<char>());
     std::printf("  same bytes as firmware/generated/gain_table.bin: %s\n", bytes == runs[0].bytes ? "yes" : "no");
+    figures["same_as_committed"] = bytes == runs[0].bytes;
   }
+  for (const TuneRun& r : runs)
+    figures["runs"].push_back(
+        {{"threads", r.threads}, {"wall_s", r.wall}, {"cpu_s", r.cpu}, {"evaluations", r.evaluations}});
+  figures["identical"] = identical;
+  figures["cores"] = cores;
   std::printf("  target (under 60 s on two cores): %s (%.2f s with threads = 0 on %u hardware threads%s)\n",
               runs[1].wall < 60 ? "met" : "NOT met", runs[1].wall, cores,
               cores == 2 ? "" : "; this machine does not have two");
@@ -408,9 +424,11 @@ int main(int argc, char** argv) {
   CLI::App app{"sixdof-bench-mpc: MPC gain rows vs online solve; gain-table generation time", "sixdof-bench-mpc"};
   int repeats = 5, samples = 2000;
   bool skip_tuning = false;
+  std::string json_path;
   app.add_option("--repeats", repeats, "timing repeats, the best is kept")->check(CLI::Range(1, 1000));
   app.add_option("--samples", samples, "random states per horizon")->check(CLI::Range(1, 10000000));
   app.add_flag("--skip-tuning", skip_tuning, "only part 1");
+  app.add_option("--json", json_path, "also write the figures to this file (JSON, for tools/bench/bench_report.py)");
   CLI11_PARSE(app, argc, argv);
   try {
     const auto t0 = std::chrono::steady_clock::now();
@@ -418,9 +436,13 @@ int main(int argc, char** argv) {
     const sixdof::TuneConfig config = sixdof::load_tune_config(config_path);
     std::printf("sixdof-bench-mpc. Machine-independent: operation counts, relative differences, evaluations,\n");
     std::printf("losses, table bytes. Machine-dependent: ns, seconds, speed-ups (this host, not the Cortex-M4F).\n\n");
-    part1(repeats, samples, config);
-    if (!skip_tuning) part2(config, config_path);
-    std::printf("\ntotal %.1f s\n", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    nlohmann::json figures;
+    part1(repeats, samples, config, figures["step"]);
+    if (!skip_tuning) part2(config, config_path, figures["gain_table"]);
+    const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("\ntotal %.1f s\n", total);
+    figures["total_s"] = total;
+    write_figures(json_path, figures);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "sixdof-bench-mpc: %s\n", e.what());
     return 2;

@@ -139,7 +139,8 @@ constexpr long online_flops(long n) {
 static_assert(online_flops(1) == 48 && online_flops(3) == 190 && online_flops(32) == 32768 + 7 * 1024 + 960 + 10);
 
 /// Floating-point operations of mpc_acceleration (platform/mpc.hpp) for horizon N, one axis:
-/// Kx·X is 2 products and 1 add, Kr·Yr adds 2(N+1) products and 2(N+1) adds: 4N + 7.
-constexpr long gain_row_flops(long n) { return 4 * n + 7; }
+/// Kx·X is 2 products and 1 add, the offset-free law's Kc·u(k−1) + Ki·∫e 2 products and 2 adds, Kr·Yr
+/// 2(N+1) products and 2(N+1) adds: 4N + 11.
+constexpr long gain_row_flops(long n) { return 4 * n + 11; }
 
 }  // namespace sixdof::bench
