@@ -326,7 +326,7 @@ TuneResult tune(const TuneConfig& config,
         },
         bounds, c.ade,
         [&](const ade::Generation& gen) {
-          if (progress) progress(name, gen);
+          if (progress) progress(g.name, gen);  // (not `name`: C++17 lambdas cannot capture a structured binding)
         });
     if (is_pi) {
       g.pi = decode_pi(c, g.ade.best);

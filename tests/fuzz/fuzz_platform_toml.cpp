@@ -1,0 +1,11 @@
+// load_platform_config (tools/common/platform_config.hpp) on arbitrary text, read from a file like every tool reads it:
+// ConfigError or another std::exception with a message is the loader's answer; a crash, a hang, a sanitizer report or
+// another kind of exception is a defect. Relative paths in it reach the repository's files (fuzz_input.hpp).
+#include "tests/fuzz/fuzz_input.hpp"
+#include "tools/common/platform_config.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  const std::string path = sixdof::fuzz::input_file(data, size, "platform.toml");
+  sixdof::fuzz::load_quietly([&] { (void)sixdof::load_platform_config(path); });
+  return 0;
+}
