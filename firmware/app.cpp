@@ -264,7 +264,8 @@ protocol::Status App::status() const {
   m.in_position = motion_.in_position();
   m.limit_active = last_cycle().saturated != 0 || last_cycle().leg_speed_limited;
   m.heartbeat_ok = supervisor_heartbeat_ok();
-  m.move_id = motion_.move_id();
+  m.move_id = last_move_id_;  // the last executed move, kept across homing and resets: a new one must be ahead
+
   m.fault_node = fault_node();
   return m;
 }

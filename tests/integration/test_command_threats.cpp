@@ -157,5 +157,18 @@ TEST(CommandThreats, AMoveIsNotReplayedNorTakenOutOfOrder) {
   CHECK_TRUE(rig.answer(frame_of(mixed)).reason == AckReason::MoveIdMismatch);
   mixed.move_id = 7;
   CHECK_TRUE(rig.answer(frame_of(mixed)).reason == AckReason::MoveIdMismatch);
-  CHECK_TRUE(state() == SupervisorState::Idle);
+  // Status reports the last executed move, also after an E-stop and the reset that re-homes: a client
+  // that sends Status.move_id + 1 (sixdof-ctl) is ahead of it.
+  CanFrame estop;
+  estop.id = protocol::kIdEStop;
+  rig.send(estop);
+  CHECK_TRUE(rig.reach(SupervisorState::EStop, 0.02));
+  CHECK_TRUE(rig.mode(ModeCommandCode::ResetFault).reason == AckReason::None);
+  CHECK_TRUE(rig.reach(SupervisorState::Idle, 10.0));
+  rig.run_for(0.05);
+  CHECK_EQUAL(5, rig.supervisor().last_status().move_id);
+  CHECK_TRUE(rig.mode(ModeCommandCode::Arm).reason == AckReason::None);
+  CHECK_TRUE(rig.move(target(0.01), uint8_t(rig.supervisor().last_status().move_id + 1)).execute.reason ==
+             AckReason::None);
+  CHECK_TRUE(rig.reach(SupervisorState::Idle, 3.0));
 }
