@@ -40,7 +40,7 @@ sixdof_add_cpputest(integration_drives LABEL integration
 
 # Its own executable: malloc, calloc and realloc are wrapped to count them.
 sixdof_add_cpputest(unit_no_allocation LABEL unit
-  SOURCES unit/test_no_allocation.cpp
+  SOURCES unit/test_no_allocation.cpp support/allocation_counter.cpp
   LIBS sixdof_sim_board)
 target_link_options(unit_no_allocation PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 
@@ -97,7 +97,7 @@ sixdof_add_cpputest(integration_app LABEL integration
 # The fault soak (test_fault_soak.cpp): an hour of simulated time of random commands and faults on the
 # sim board, invariants every cycle; counts allocations like unit_no_allocation.
 sixdof_add_cpputest(integration_fault_soak LABEL integration
-  SOURCES integration/test_fault_soak.cpp
+  SOURCES integration/test_fault_soak.cpp support/allocation_counter.cpp
   LIBS sixdof_sim_board)
 target_link_options(integration_fault_soak PRIVATE -Wl,--wrap=malloc,--wrap=calloc,--wrap=realloc)
 

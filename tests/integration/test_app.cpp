@@ -16,21 +16,17 @@
 #include "firmware/default_image.hpp"
 #include "tools/rig/firmware_rig.hpp"
 
+#include "tests/support/frame_of.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 using namespace sixdof;
 using hal::CanFrame;
 using protocol::AckReason;
 using protocol::FaultCode;
+using test::frame_of;
 
 namespace {
-
-template <class M>
-CanFrame frame_of(const M& m) {
-  CanFrame f;
-  CHECK_TRUE(protocol::encode(m, &f) == protocol::Result::Ok);
-  return f;
-}
 
 Vector6<double> offset(double x, double y, double z, double roll, double pitch, double yaw) {
   Vector6<double> v;
@@ -177,7 +173,8 @@ TEST(App, LogsEverySupervisorTransitionAsNamesForThePortToFormat) {
   launch(home());
   run_for(0.1);
   CHECK_EQUAL(1u, log.lines.size());
-  STRCMP_CONTAINS(" supervisor boot -> fault (gain_table_invalid) gain_table: axis count or horizon capacity mismatch", log.lines[0].c_str());
+  STRCMP_CONTAINS(" supervisor boot -> fault (gain_table_invalid) gain_table: axis count or horizon capacity mismatch",
+                  log.lines[0].c_str());
   // A table of version 1 (rows for the paper's law, no law field) with a CRC that fits: refused, never
   // misread, and the reason says what to do.
   static uint8_t old[sizeof generated::kGainTableBlob];

@@ -11,28 +11,23 @@
 #include "platform/little_endian.hpp"
 #include "tools/rig/firmware_rig.hpp"
 
+#include "tests/support/frame_of.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 using namespace sixdof;
 using hal::CanFrame;
 using protocol::AckReason;
 using protocol::ModeCommandCode;
-
-namespace {
-
-template <class M>
-CanFrame frame_of(const M& m) {
-  CanFrame f;
-  CHECK_TRUE(protocol::encode(m, &f) == protocol::Result::Ok);
-  return f;
-}
-
-}  // namespace
+using test::frame_of;
 
 TEST_GROUP(CommandThreats) {
   FirmwareRig rig{default_image()};
   SupervisorState state() { return rig.app().supervisor().state(); }
-  void boot() { CHECK_TRUE((rig.launch(rig.home()), rig.reach(SupervisorState::Idle, 10.0))); }
+  void boot() {
+    rig.launch(rig.home());
+    CHECK_TRUE(rig.reach(SupervisorState::Idle, 10.0));
+  }
   Vector6<double> target(double dx) {
     Vector6<double> t = rig.home();
     t(0) += dx;

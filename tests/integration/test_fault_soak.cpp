@@ -16,7 +16,6 @@
 //   6. no allocation after launch (the executable is linked with --wrap=malloc,calloc,realloc).
 // It prints the seed and the simulated time of a failure, so the run replays:
 //   SIXDOF_SOAK_SEED=7 SIXDOF_SOAK_SECONDS=3600 build/host/tests/integration_fault_soak
-#include <atomic>
 #include <cinttypes>
 #include <cmath>
 #include <cstdio>
@@ -27,28 +26,7 @@
 #include "firmware/default_image.hpp"
 #include "platform/little_endian.hpp"
 #include "ports/sim/sim_board.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-extern "C" {
-void* __real_malloc(size_t);
-void* __real_calloc(size_t, size_t);
-void* __real_realloc(void*, size_t);
-void* __wrap_malloc(size_t n) {
-  ++g_allocations;
-  return __real_malloc(n);
-}
-void* __wrap_calloc(size_t n, size_t size) {
-  ++g_allocations;
-  return __real_calloc(n, size);
-}
-void* __wrap_realloc(void* p, size_t n) {
-  ++g_allocations;
-  return __real_realloc(p, n);
-}
-}
+#include "tests/support/allocation_counter.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -86,19 +64,18 @@ class Soak final : private sim::SimBoard::Listener {
 
   /// Runs `seconds` of simulated time; false (with the reason in failure()) at the first broken invariant.
   bool run(double seconds) {
-    const FirmwareConfig& c = board_.image().config;
     home_ = board_.geometry().home;
     static PrintLog print;
     board_.launch(home_, env_long("SIXDOF_SOAK_LOG", 0) != 0 ? &print : nullptr);
     if (!until([this] { return state() == SupervisorState::Idle; }, kRecoveryS)) return fail("no Idle after launch");
-    allocations_at_start_ = g_allocations;
+    allocations_at_start_ = test::allocations();
     const uint64_t end = board_.now() + uint64_t(seconds * 1e6);
     while (board_.now() < end) {
       inject();
       if (!step()) return false;
-      if (latched_state(state()) && !recover(c)) return false;
+      if (latched_state(state()) && !recover()) return false;
     }
-    if (g_allocations != allocations_at_start_) return fail("the cycle allocated");
+    if (test::allocations() != allocations_at_start_) return fail("the cycle allocated");
     return true;
   }
 
@@ -189,7 +166,7 @@ class Soak final : private sim::SimBoard::Listener {
 
   /// A latched fault: left alone, then every injected fault cleared, its Status checked (3) and a reset
   /// that must bring it back (5).
-  bool recover(const FirmwareConfig& c) {
+  bool recover() {
     if (!run_for(kFaultLatchedS)) return false;
     clear_injections();
     if (!run_for(0.3)) return false;  // the bus carries Status again
@@ -201,7 +178,6 @@ class Soak final : private sim::SimBoard::Listener {
     ++recoveries_;
     if (!until([this] { return state() == SupervisorState::Idle; }, kRecoveryS))
       return fail("no Idle within the recovery time after ResetFault");
-    (void)c;
     return true;
   }
 
@@ -356,12 +332,6 @@ class Soak final : private sim::SimBoard::Listener {
 
   // SupervisorNode::Listener: every frame the supervising computer hears (the App's and the drives').
   void on_frame(const hal::CanFrame& f) override {
-    static const double trace_from = double(env_long("SIXDOF_SOAK_TRACE_FROM", -1));
-    if (trace_from >= 0 && double(board_.now()) * 1e-6 >= trace_from && (f.id & 0x7F) == 1) {
-      std::printf("  %10.3f s  frame 0x%03x [%d]", double(board_.now()) * 1e-6, unsigned(f.id), int(f.dlc));
-      for (int k = 0; k < f.dlc; ++k) std::printf(" %02x", f.data[k]);
-      std::printf("\n");
-    }
     if ((f.id & 0x780) != canopen::kRpdo1Base || f.dlc < 6) return;
     const int32_t v = int32_t(get_u32(f.data + 2));
     if (v == 0) return;

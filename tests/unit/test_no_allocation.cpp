@@ -4,7 +4,6 @@
 // cycle must see none: the controller with the drive master alone, and the
 // sim board — the firmware App's whole cycle on the simulated drives, with
 // commands and faults, and the board's own launch and supervisor.
-#include <atomic>
 #include <cstdlib>
 
 #include "firmware/default_image.hpp"
@@ -12,27 +11,7 @@
 #include "platform/workspace_controller.hpp"
 #include "ports/sim/sim_board.hpp"
 
-namespace {
-std::atomic<long> g_allocations{0};
-}
-
-extern "C" {
-void* __real_malloc(size_t);
-void* __real_calloc(size_t, size_t);
-void* __real_realloc(void*, size_t);
-void* __wrap_malloc(size_t n) {
-  ++g_allocations;
-  return __real_malloc(n);
-}
-void* __wrap_calloc(size_t n, size_t size) {
-  ++g_allocations;
-  return __real_calloc(n, size);
-}
-void* __wrap_realloc(void* p, size_t n) {
-  ++g_allocations;
-  return __real_realloc(p, n);
-}
-}
+#include "tests/support/allocation_counter.hpp"
 
 #include <CppUTest/TestHarness.h>
 
@@ -56,12 +35,12 @@ void* volatile g_keep = nullptr;  // stops the optimiser from eliding the probe 
 TEST_GROUP(NoAllocation){};
 
 TEST(NoAllocation, CountingHooksSeeAllocations) {
-  const long before = g_allocations;
+  const long before = test::allocations();
   g_keep = std::malloc(24);
   std::free(g_keep);
   Eigen::MatrixXd dynamic = Eigen::MatrixXd::Random(7, 7);  // Eigen's heap path is counted too
   g_keep = dynamic.data();
-  const long after = g_allocations;
+  const long after = test::allocations();
   CHECK_EQUAL(before + 2, after);
 }
 
@@ -95,7 +74,7 @@ TEST(NoAllocation, ControlPeriodAndDriveTrafficAllocateNothing) {
   DriveMaster master(bus, mc);
   master.start(0);
 
-  const long before = g_allocations;
+  const long before = test::allocations();
   ctl.follow(move, 0.0f);
   Vector6<float> lengths = inverse_kinematics(g, g.home).lengths;
   for (int k = 0; k < 2000; ++k) {
@@ -113,7 +92,7 @@ TEST(NoAllocation, ControlPeriodAndDriveTrafficAllocateNothing) {
   }
   settings.kind = ControllerKind::Pi;
   for (int k = 0; k < 200; ++k) ctl.step(settings, lengths, Vector6<float>::Zero(), 8.0f + 0.004f * float(k));
-  CHECK_EQUAL(before, long(g_allocations));
+  CHECK_EQUAL(before, long(test::allocations()));
 }
 
 TEST(NoAllocation, TheSimBoardAndTheAppsWholeCycleAllocateNothing) {
@@ -125,7 +104,7 @@ TEST(NoAllocation, TheSimBoardAndTheAppsWholeCycleAllocateNothing) {
   };
   SupervisorState reached[6];
 
-  const long before = g_allocations;
+  const long before = test::allocations();
   board.launch(home);
   run(1.0);  // bring-up and homing
   reached[0] = board.app().supervisor().state();
@@ -154,7 +133,7 @@ TEST(NoAllocation, TheSimBoardAndTheAppsWholeCycleAllocateNothing) {
   board.launch(home);  // a second App in the same place
   run(1.0);
   reached[5] = board.app().supervisor().state();
-  const long during = long(g_allocations) - before;
+  const long during = long(test::allocations()) - before;
 
   CHECK_EQUAL(0L, during);
   CHECK_TRUE(reached[0] == SupervisorState::Idle);

@@ -6,20 +6,16 @@
 #include "ports/sim/supervisor_node.hpp"
 #include "tests/support/scripted_bus.hpp"
 
+#include "tests/support/frame_of.hpp"
+
 #include <CppUTest/TestHarness.h>
 
 using namespace sixdof;
 using hal::CanFrame;
 using hal::CanResult;
+using test::frame_of;
 
 namespace {
-
-template <class M>
-CanFrame encoded(const M& m) {
-  CanFrame f;
-  CHECK_TRUE(protocol::encode(m, &f) == protocol::Result::Ok);
-  return f;
-}
 
 struct Rows final : sim::SupervisorNode::Listener {
   std::vector<sim::TelemetryRow> rows;
@@ -58,7 +54,7 @@ TEST(SupervisorNode, KeepsTheLastSixteenAcksAndFindsTheFirstAnswerAfterAMark) {
     a.accepted = true;
     a.reason = protocol::AckReason::None;
     a.tag = k;
-    bus.inbox.push_back(encoded(a));
+    bus.inbox.push_back(frame_of(a));
   }
   node.cycle(4000);
   CHECK_EQUAL(20u, node.acks());
@@ -73,10 +69,10 @@ TEST(SupervisorNode, AssemblesOneTelemetryRowFromTheFourPoseFrames) {
   node.heartbeat = false;
   Rows rows;
   node.listener = &rows;
-  bus.inbox.push_back(encoded(protocol::PoseActualPosition{0.01f, -0.02f, 0.54f, 5}));
-  bus.inbox.push_back(encoded(protocol::PoseActualOrientation{0.1f, -0.05f, 0.2f, 5}));
-  bus.inbox.push_back(encoded(protocol::PoseReferencePosition{0.011f, -0.021f, 0.541f, 5}));
-  bus.inbox.push_back(encoded(protocol::PoseReferenceOrientation{0.11f, -0.051f, 0.21f, 5}));
+  bus.inbox.push_back(frame_of(protocol::PoseActualPosition{0.01f, -0.02f, 0.54f, 5}));
+  bus.inbox.push_back(frame_of(protocol::PoseActualOrientation{0.1f, -0.05f, 0.2f, 5}));
+  bus.inbox.push_back(frame_of(protocol::PoseReferencePosition{0.011f, -0.021f, 0.541f, 5}));
+  bus.inbox.push_back(frame_of(protocol::PoseReferenceOrientation{0.11f, -0.051f, 0.21f, 5}));
   node.cycle(8000);
   CHECK_EQUAL(4, rows.frames);
   CHECK_EQUAL(1, int(rows.rows.size()));
