@@ -111,7 +111,6 @@ void Motion::start_homing(const Vector6<float>& lengths, uint64_t now, Superviso
   }
   controller_.follow(path, 0.0f);
   target_ = geometry_.home;
-  move_id_ = 0;
   begin(now);
 }
 
@@ -180,7 +179,6 @@ AckReason Motion::move(const Vector6<float>& target, const protocol::MoveExecute
   if (supervisor.start_move(now) != Refusal::None) return AckReason::WrongState;
   controller_.follow(path, 0.0f);
   target_ = target;
-  move_id_ = m.move_id;
   streaming_ = false;
   in_position_ = false;
   begin(now);

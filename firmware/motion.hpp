@@ -75,7 +75,6 @@ class Motion {
   ControllerKind controller() const { return settings_.kind; }
   bool streaming() const { return streaming_; }
   bool in_position() const { return in_position_; }
-  uint8_t move_id() const { return move_id_; }
   const CycleResult<float>& last_cycle() const { return cycle_; }
   const Trajectory<float>& trajectory() const { return controller_.trajectory(); }
   uint32_t fk_cold_starts() const { return fk_cold_starts_; }
@@ -103,7 +102,6 @@ class Motion {
   bool homing_started_ = false;
   bool in_position_ = false;
   bool streaming_ = false;
-  uint8_t move_id_ = 0;
   int rest_cycles_ = 0;
   uint64_t last_setpoint_us_ = 0;
   bool setpoint_since_tick_ = false;  ///< a second set-point in one period may not add a second step
