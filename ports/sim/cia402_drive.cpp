@@ -887,13 +887,23 @@ uint32_t Cia402Drive::sdo_write(uint16_t index, uint8_t sub, uint32_t value, uin
   }
 }
 
+namespace {
+// CiA 301's restricted identifiers, which no PDO may use: NMT (0x000), 0x001-0x07F, 0x101-0x180, the SDO channels
+// (0x581-0x5FF, 0x601-0x67F), 0x6E0-0x6FF, NMT error control (0x701-0x77F) and 0x780-0x7FF. A PDO on one of them would
+// be taken for another service's frame (the fuzzer remapped a TPDO onto the drive's own SDO answers).
+bool restricted_cob_id(uint32_t id) {
+  return id <= 0x07F || (id >= 0x101 && id <= 0x180) || (id >= 0x581 && id <= 0x5FF) || (id >= 0x601 && id <= 0x67F) ||
+         (id >= 0x6E0 && id <= 0x6FF) || id >= 0x701;
+}
+}  // namespace
+
 uint32_t Cia402Drive::pdo_comm_write(Pdo& pdo, bool rx, uint8_t sub, uint32_t value) {
   if (nmt_ != NmtState::PreOperational) return sdo_abort::kDeviceState;
   if (sub == 1) {
     if ((value & kCobExtended) != 0 || (value & 0x1FFFF800u) != 0) return sdo_abort::kValueRange;
     const bool now_valid = (pdo.cob_id & kCobInvalid) == 0;
     const bool new_valid = (value & kCobInvalid) == 0;
-    if (new_valid && (value & 0x7FFu) == 0) return sdo_abort::kValueRange;
+    if (new_valid && restricted_cob_id(value & 0x7FFu)) return sdo_abort::kValueRange;
     if (now_valid && new_valid && value != pdo.cob_id) return sdo_abort::kValueRange;
     pdo.cob_id = value & (kCobInvalid | kCobRtr | 0x7FFu);
     if (rx) update_filters();

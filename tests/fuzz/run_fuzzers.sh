@@ -4,6 +4,7 @@
 # artifacts in build/fuzz/artifacts/<name>/. Prints per target the executions per second and the coverage
 # (libFuzzer's cov: and ft:) at the end; exits 1 when any target found a crash, leak, timeout or
 # sanitizer report (the artifact's path is printed).
+# The seed is fixed (-seed=1), so a run of the same build on the same corpus repeats itself.
 #   tests/fuzz/run_fuzzers.sh [TARGET] [--seconds N]
 set -euo pipefail
 root=$(cd "$(dirname "$0")/../.." && pwd)
@@ -38,7 +39,7 @@ for name in "${targets[@]}"; do
   [ -d "$root/tests/fuzz/regressions/$name" ] && cp -n "$root/tests/fuzz/regressions/$name/"* "$corpus/" 2>/dev/null
   status=0
   "$build/tests/fuzz/fuzz_$name" "$corpus" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
-    -max_len=16384 -print_final_stats=1 -artifact_prefix="$artifacts/" > "$log" 2>&1 || status=$?
+    -max_len=16384 -seed=1 -print_final_stats=1 -artifact_prefix="$artifacts/" > "$log" 2>&1 || status=$?
   last=$(grep -E '^#[0-9]+' "$log" | tail -1 || true)
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$last")
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$last")

@@ -649,6 +649,9 @@ TEST(Cia402Drive, PdoMappingIsWritableOnlyWhenDisabledInPreOperational) {
   CHECK_EQUAL(abort_code::kValueRange, m.write(kNode, 0x1800, 1, 0x190, 4));
   CHECK_EQUAL(abort_code::kValueRange, m.write(kNode, 0x1800, 1, 0x20000183u, 4));  // 29-bit
   CHECK_EQUAL(0u, m.write(kNode, 0x1800, 1, 0x80000183u, 4));                       // disable
+  // CiA 301's restricted identifiers are refused (the fuzzer put a TPDO on the drive's SDO answers)
+  CHECK_EQUAL(abort_code::kValueRange, m.write(kNode, 0x1800, 1, 0x583, 4));
+  CHECK_EQUAL(abort_code::kValueRange, m.write(kNode, 0x1800, 1, 0x703, 4));
   // entries only while the count is 0
   CHECK_EQUAL(abort_code::kDeviceState, m.write(kNode, 0x1A00, 2, 0x60640020, 4));
   CHECK_EQUAL(0u, m.write(kNode, 0x1A00, 0, 0, 1));
