@@ -71,6 +71,7 @@ class App {
       hal::LogSink* log = nullptr);
   App(const App&) = delete;
   App& operator=(const App&) = delete;
+  ~App() = default;
 
   /// Sets the bus's acceptance filters, validates the image and starts the drive bring-up (or latches
   /// the boot fault).

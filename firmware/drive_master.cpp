@@ -136,7 +136,7 @@ void DriveMaster::on_bus_state(hal::CanBusState state, uint64_t) {
     latch(state == hal::CanBusState::BusOff ? MasterFault::BusOff : MasterFault::BusDown, -1, 0);
 }
 
-void DriveMaster::plan_configuration(Drive& d) {
+void DriveMaster::plan_configuration(Drive& d) const {
   const uint32_t id = d.scaling.node_id;
   int n = 0;
   auto up = [&](uint16_t index, uint8_t sub) { d.steps[n++] = SdoStep{true, index, sub, 0, 0}; };
@@ -191,7 +191,7 @@ bool DriveMaster::step_accepts_upload(Drive& d, uint32_t value) {
     return false;
   }
   if (s.index == kSupportedModes) {
-    d.mode = (value & kSupportsCsv) ? kModeCsv : (value & kSupportsPv) ? kModePv : 0;
+    d.mode = (value & kSupportsCsv) ? kModeCsv : (value & kSupportsPv) ? kModePv : int8_t(0);
     if (d.mode == 0) {
       latch(MasterFault::NoVelocityMode, leg, value);
       return false;

@@ -74,7 +74,7 @@ class DriveMaster {
   void on_frame(const hal::CanFrame& frame, uint64_t now_us);
   /// The frames on_frame() uses, as exact acceptance filters: each drive's EMCY, TPDO1, TPDO2, SDO
   /// response and heartbeat (kReceiveFilters); writes at most `capacity`, returns how many.
-  static constexpr size_t kReceiveFilters = 5 * kDrives;
+  static constexpr size_t kReceiveFilters = size_t{5} * kDrives;
   size_t receive_filters(hal::CanFilter* out, size_t capacity) const;
   /// Timeouts, SDO steps, heartbeat supervision; call at least once per cycle.
   void poll(uint64_t now_us);
@@ -97,7 +97,7 @@ class DriveMaster {
   float leg_length(int leg) const;
   float leg_velocity(int leg) const;
   /// Sets the velocity set-points sent by the next send_commands() (Operational only).
-  void set_leg_velocity(int leg, float metres_per_second);
+  void set_leg_velocity(int leg, float v);
   /// RPDO1 to every drive (controlword of the enable sequence and the target velocity), then SYNC.
   /// Also counts missing TPDO1 of the cycle that ends here.
   void send_commands_and_sync(uint64_t now_us);
@@ -127,7 +127,7 @@ class DriveMaster {
     uint64_t last_heartbeat_us = 0;
     bool heartbeat_supervised = false;
     // configuration by SDO
-    SdoStep steps[kMaxSteps];
+    SdoStep steps[kMaxSteps]{};
     int step_count = 0, step = 0;
     bool sdo_pending = false;
     uint64_t sdo_deadline_us = 0;
@@ -149,7 +149,7 @@ class DriveMaster {
   void latch(MasterFault fault, int drive, uint32_t detail);
   void send(const hal::CanFrame& frame);
   void send_nmt(uint8_t command, uint8_t node);
-  void plan_configuration(Drive& d);
+  void plan_configuration(Drive& d) const;
   void issue_sdo(Drive& d, uint64_t now_us);
   void on_sdo_response(Drive& d, const hal::CanFrame& f, uint64_t now_us);
   bool step_accepts_upload(Drive& d, uint32_t value);

@@ -25,7 +25,7 @@ bool all_below(const Vector6<float>& v, float linear, float angular) {
 
 std::array<AxisLimits<float>, kAxes> planning_limits(const FirmwareConfig& c, float velocity_scale,
                                                      float acceleration_scale, float jerk_scale) {
-  std::array<AxisLimits<float>, kAxes> l;
+  std::array<AxisLimits<float>, kAxes> l{};
   for (int i = 0; i < kAxes; ++i) {
     l[size_t(i)] = {kPlanVelocityFraction * velocity_scale * c.max_velocity[i],
                     kPlanAccelerationFraction * acceleration_scale * c.max_acceleration[i],

@@ -77,11 +77,11 @@ class AxisProfile {
   /// On error the profile is left unchanged.
   PlanError plan(S start, S target, const AxisLimits<S>& limits, ProfileShape shape);
 
-  /// The same move lasting exactly `duration` (>= the minimum time), still within
+  /// The same move lasting exactly `total_time` (>= the minimum time), still within
   /// the limits: the acceleration (and jerk) limits are kept and the peak velocity is
   /// lowered. A zero-length move with duration > 0 holds the position.
   /// On error the profile is left unchanged.
-  PlanError plan_with_duration(S start, S target, const AxisLimits<S>& limits, ProfileShape shape, S duration);
+  PlanError plan_with_duration(S start, S target, const AxisLimits<S>& limits, ProfileShape shape, S total_time);
 
   S duration() const { return T_; }
 

@@ -34,7 +34,7 @@ namespace sixdof {
 
 namespace detail {
 /// The sticky overflow flag shared by every Fixed<F>. One global: NOT thread- or ISR-safe.
-inline bool g_fixed_overflow = false;
+inline bool g_fixed_overflow = false;  // NOLINT(cppcoreguidelines-avoid-non-const-global-variables): like errno
 }  // namespace detail
 
 /// True if any Fixed operation saturated (or got NaN / divided by zero) since the last clear.

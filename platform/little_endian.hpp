@@ -36,13 +36,13 @@ inline uint32_t get_u32(const uint8_t* p) {
 
 /// IEEE 754 single precision, as its bit pattern.
 inline void put_f32(uint8_t* p, float v) {
-  uint32_t bits;
+  uint32_t bits = 0;
   std::memcpy(&bits, &v, 4);
   put_u32(p, bits);
 }
 inline float get_f32(const uint8_t* p) {
   const uint32_t bits = get_u32(p);
-  float v;
+  float v = 0;
   std::memcpy(&v, &bits, 4);
   return v;
 }

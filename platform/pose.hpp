@@ -24,15 +24,18 @@ inline Vector3<S> euler_of(const Vector6<S>& pose) {
 template <class S>
 struct EulerTrig {
   S sr, cr, sp, cp, sy, cy;
-  explicit EulerTrig(const Vector6<S>& pose) {
-    using std::cos;
+  explicit EulerTrig(const Vector6<S>& pose)
+      : sr(sin_of(pose(kRoll))), cr(cos_of(pose(kRoll))), sp(sin_of(pose(kPitch))), cp(cos_of(pose(kPitch))),
+        sy(sin_of(pose(kYaw))), cy(cos_of(pose(kYaw))) {}
+
+ private:
+  static S sin_of(S a) {
     using std::sin;
-    sr = sin(pose(kRoll));
-    cr = cos(pose(kRoll));
-    sp = sin(pose(kPitch));
-    cp = cos(pose(kPitch));
-    sy = sin(pose(kYaw));
-    cy = cos(pose(kYaw));
+    return sin(a);
+  }
+  static S cos_of(S a) {
+    using std::cos;
+    return cos(a);
   }
 };
 

@@ -106,8 +106,9 @@ bool Trajectory<S>::reference_window(int axis_index, S t0, S ts, int horizon, S*
   const AxisProfile<S>& p = axes_[static_cast<unsigned>(axis_index)];
   for (int i = 0; i <= horizon; ++i) {
     const AxisSample<S> a = p.at(t0 + S(i) * ts);
-    out[2 * i] = a.position;
-    out[2 * i + 1] = a.velocity;
+    const ptrdiff_t k = 2 * ptrdiff_t(i);
+    out[k] = a.position;
+    out[k + 1] = a.velocity;
   }
   return true;
 }

@@ -256,7 +256,7 @@ class WorkspaceController {
   void hold(const Vector6<S>& pose) {
     if (!(trajectory_.at(trajectory_.duration()).position == pose)) integral_.setZero();
     // A zero-length plan of finite poses cannot fail; its limits are never used.
-    std::array<AxisLimits<S>, kAxes> unused;
+    std::array<AxisLimits<S>, kAxes> unused{};
     for (auto& l : unused) l = AxisLimits<S>{S(1), S(1), S(1)};
     trajectory_.plan(pose, pose, unused, ProfileShape::Trapezoidal);
     start_ = S(0);

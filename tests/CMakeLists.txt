@@ -171,6 +171,9 @@ endforeach()
 # ---- fuzz targets: libFuzzer with clang (the fuzz preset), corpus replays otherwise (tests/fuzz/README.md)
 add_subdirectory(fuzz)
 
+# ---- static analysis: every header in one translation unit (tests/static)
+add_subdirectory(static)
+
 # ---- system tests (tests/system/README.md) ---------------------------------------------------------
 # sixdof-host, sixdof-drivesim and sixdof-ctl as processes on vcan0, recorded with candump. They share
 # the bus, so they run one at a time; tools/sixdof test runs the label once inside

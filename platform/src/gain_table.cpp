@@ -210,7 +210,8 @@ GainTableError check_axis_gains(const AxisGains& a) {
   float rest = row.kx[0], rest_size = std::fabs(row.kx[0]);
   float ramp = row.kx[1] + row.kc, ramp_size = std::fabs(row.kx[1]) + std::fabs(row.kc);
   for (int i = 0; i <= row.horizon; ++i) {
-    const float position = row.kr[2 * i], velocity = row.kr[2 * i + 1], ahead = float(i) * a.ts;
+    const size_t k = 2 * size_t(i);
+    const float position = row.kr[k], velocity = row.kr[k + 1], ahead = float(i) * a.ts;
     rest += position;
     rest_size += std::fabs(position);
     ramp += ahead * position + velocity;
@@ -250,8 +251,9 @@ GainTableError parse_gain_table(const uint8_t* data, size_t size, GainTable* out
     a.row.horizon = r.u16();
     const uint8_t law = r.u8();
     const uint8_t axis_reserved = r.u8();
-    float* fields[] = {&a.ts,  &a.p[0], &a.p[1],      &a.q[0],      &a.q[1],   &a.r,     &a.i,
-                       &a.tau, &a.cost, &a.row.kx[0], &a.row.kx[1], &a.row.kc, &a.row.ki};
+    // cppcheck-suppress constVariable ; it is (const pointers), cppcheck 2.10 asks again
+    float* const fields[] = {&a.ts,  &a.p[0], &a.p[1],      &a.q[0],      &a.q[1],   &a.r,     &a.i,
+                             &a.tau, &a.cost, &a.row.kx[0], &a.row.kx[1], &a.row.kc, &a.row.ki};
     for (float* f : fields) *f = r.f32();
     for (float& k : a.row.kr) k = r.f32();
     GainTableError e = GainTableError::None;

@@ -19,6 +19,7 @@ int format_candump_line(char* out, const hal::CanFrame& f, uint64_t unix_us, con
   const int dlc = f.dlc > 8 ? 8 : f.dlc;
   if (f.rtr) {
     out[n++] = 'R';
+    // cppcheck-suppress knownConditionTrueFalse ; a remote frame may carry a DLC of 1..8
     if (dlc > 0) out[n++] = char('0' + dlc);
   } else {
     for (int i = 0; i < dlc; ++i) {

@@ -23,6 +23,7 @@ class CandumpLog {
   CandumpLog() = default;
   CandumpLog(const CandumpLog&) = delete;
   CandumpLog& operator=(const CandumpLog&) = delete;
+  ~CandumpLog() = default;
 
   /// Creates (truncates) `path`; false when it cannot be written.
   bool open(const char* path, const char* interface);

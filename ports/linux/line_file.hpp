@@ -33,7 +33,7 @@ class LineFile {
 
  private:
   int fd_ = -1;
-  char buffer_[kBufferBytes];
+  char buffer_[kBufferBytes] = {};
   size_t used_ = 0;
   bool failed_ = false;
 };

@@ -30,14 +30,14 @@ bool PeriodicLoop::open(uint32_t period_us, int readable_fd) {
   sigaddset(&stop, SIGINT);
   sigaddset(&stop, SIGTERM);
   if (sigprocmask(SIG_BLOCK, &stop, nullptr) != 0) {
-    std::snprintf(error_, sizeof error_, "sigprocmask: %s", std::strerror(errno));
+    (void)std::snprintf(error_, sizeof error_, "sigprocmask: %s", std::strerror(errno));
     return false;
   }
   signals_ = signalfd(-1, &stop, SFD_NONBLOCK | SFD_CLOEXEC);
   timer_ = timerfd_create(CLOCK_MONOTONIC, TFD_NONBLOCK | TFD_CLOEXEC);
   epoll_ = epoll_create1(EPOLL_CLOEXEC);
   if (signals_ < 0 || timer_ < 0 || epoll_ < 0) {
-    std::snprintf(error_, sizeof error_, "signalfd/timerfd/epoll: %s", std::strerror(errno));
+    (void)std::snprintf(error_, sizeof error_, "signalfd/timerfd/epoll: %s", std::strerror(errno));
     return false;
   }
   stats_.set_bin_us((5 * period_us + PeriodStats::kBins - 1) / PeriodStats::kBins);  // spans five periods
@@ -46,7 +46,7 @@ bool PeriodicLoop::open(uint32_t period_us, int readable_fd) {
   spec.it_interval.tv_nsec = long(period_us % 1000000u) * 1000;
   spec.it_value = spec.it_interval;
   if (timerfd_settime(timer_, 0, &spec, nullptr) != 0) {
-    std::snprintf(error_, sizeof error_, "timerfd_settime: %s", std::strerror(errno));
+    (void)std::snprintf(error_, sizeof error_, "timerfd_settime: %s", std::strerror(errno));
     return false;
   }
   for (int fd : {timer_, signals_}) {
@@ -54,7 +54,7 @@ bool PeriodicLoop::open(uint32_t period_us, int readable_fd) {
     e.events = EPOLLIN;
     e.data.fd = fd;
     if (epoll_ctl(epoll_, EPOLL_CTL_ADD, fd, &e) != 0) {
-      std::snprintf(error_, sizeof error_, "epoll_ctl: %s", std::strerror(errno));
+      (void)std::snprintf(error_, sizeof error_, "epoll_ctl: %s", std::strerror(errno));
       return false;
     }
   }
@@ -70,7 +70,7 @@ bool PeriodicLoop::watch(int readable_fd) {
   e.events = EPOLLIN;
   e.data.fd = readable_;
   if (epoll_ctl(epoll_, EPOLL_CTL_ADD, readable_, &e) != 0) {
-    std::snprintf(error_, sizeof error_, "epoll_ctl: %s", std::strerror(errno));
+    (void)std::snprintf(error_, sizeof error_, "epoll_ctl: %s", std::strerror(errno));
     readable_ = -1;
     return false;
   }
@@ -83,7 +83,7 @@ PeriodicLoop::Event PeriodicLoop::wait() {
     const int n = epoll_wait(epoll_, events, 3, -1);
     if (n < 0) {
       if (errno == EINTR) continue;
-      std::snprintf(error_, sizeof error_, "epoll_wait: %s", std::strerror(errno));
+      (void)std::snprintf(error_, sizeof error_, "epoll_wait: %s", std::strerror(errno));
       return Event::Error;
     }
     bool readable = false, tick = false;

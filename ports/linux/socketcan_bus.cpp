@@ -63,7 +63,7 @@ void SocketCanBus::close() {
 bool SocketCanBus::open(const char* interface) {
   close();
   if (std::strlen(interface) >= IFNAMSIZ) {
-    std::snprintf(error_, sizeof error_, "%s: interface name too long", interface);
+    (void)std::snprintf(error_, sizeof error_, "%s: interface name too long", interface);
     return false;
   }
   std::strncpy(interface_, interface, sizeof interface_ - 1);
@@ -74,35 +74,36 @@ bool SocketCanBus::open(const char* interface) {
 
 bool SocketCanBus::bind_socket() {
   close();
-  const int fd = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-  if (fd < 0) {
-    std::snprintf(error_, sizeof error_, "%s: no CAN sockets on this kernel (%s)", interface_, std::strerror(errno));
+  const int sock = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+  if (sock < 0) {
+    (void)std::snprintf(error_, sizeof error_, "%s: no CAN sockets on this kernel (%s)", interface_,
+                        std::strerror(errno));
     return false;
   }
   const int index = int(if_nametoindex(interface_));
   if (index == 0) {
-    std::snprintf(error_, sizeof error_, "%s: no such interface", interface_);
-    ::close(fd);
+    (void)std::snprintf(error_, sizeof error_, "%s: no such interface", interface_);
+    ::close(sock);
     return false;
   }
   const can_err_mask_t errors = CAN_ERR_MASK;
   const int on = 1;
-  if (setsockopt(fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &errors, sizeof errors) != 0 ||
-      setsockopt(fd, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) != 0 ||
-      setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) != 0) {
-    std::snprintf(error_, sizeof error_, "%s: socket options: %s", interface_, std::strerror(errno));
-    ::close(fd);
+  if (setsockopt(sock, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &errors, sizeof errors) != 0 ||
+      setsockopt(sock, SOL_SOCKET, SO_RXQ_OVFL, &on, sizeof on) != 0 ||
+      setsockopt(sock, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) != 0) {
+    (void)std::snprintf(error_, sizeof error_, "%s: socket options: %s", interface_, std::strerror(errno));
+    ::close(sock);
     return false;
   }
   sockaddr_can addr{};
   addr.can_family = AF_CAN;
   addr.can_ifindex = index;
-  if (bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    std::snprintf(error_, sizeof error_, "%s: bind: %s", interface_, std::strerror(errno));
-    ::close(fd);
+  if (bind(sock, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+    (void)std::snprintf(error_, sizeof error_, "%s: bind: %s", interface_, std::strerror(errno));
+    ::close(sock);
     return false;
   }
-  fd_ = fd;
+  fd_ = sock;
   ifindex_ = index;
   drops_before_ += kernel_drops_;
   kernel_drops_ = 0;
@@ -125,7 +126,7 @@ bool SocketCanBus::apply_filters() {
     n = 1;
   }
   if (setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_FILTER, k, socklen_t(n * sizeof k[0])) != 0) {
-    std::snprintf(error_, sizeof error_, "%s: filters: %s", interface_, std::strerror(errno));
+    (void)std::snprintf(error_, sizeof error_, "%s: filters: %s", interface_, std::strerror(errno));
     return false;
   }
   return true;
@@ -134,7 +135,7 @@ bool SocketCanBus::apply_filters() {
 CanResult SocketCanBus::fail(int err, const char* what) {
   ++counters_.failures;
   if (link_gone(err)) stopped_ = true;
-  std::snprintf(error_, sizeof error_, "%s: %s: %s", interface_, what, std::strerror(err));
+  (void)std::snprintf(error_, sizeof error_, "%s: %s: %s", interface_, what, std::strerror(err));
   return CanResult::Error;
 }
 

@@ -58,7 +58,7 @@ class SocketCanBus final : public hal::CanBus {
   void set_log(CandumpLog* log) { log_ = log; }
 
   hal::CanResult send(const hal::CanFrame& frame) override;
-  hal::CanResult receive(hal::CanFrame* frame) override;
+  hal::CanResult receive(hal::CanFrame* out) override;
   hal::CanBusStatus status() const override;
   hal::CanResult set_filters(const hal::CanFilter* filters, size_t count) override;
   hal::CanResult recover() override;

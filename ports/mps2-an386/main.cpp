@@ -16,6 +16,7 @@ namespace {
 
 // SysTick (ARMv7-M System Control Space): a 24-bit down-counter on the processor clock.
 struct SysTick {
+  // cppcheck-suppress unusedStructMember ; calib is part of the register block's layout
   volatile uint32_t ctrl, load, val, calib;
 };
 SysTick& systick() { return *reinterpret_cast<SysTick*>(0xE000E010u); }

@@ -100,10 +100,12 @@ void Reset_Handler(void) {
 
   // Initialised data: the linker put its initial values in flash, at __data_load.
   const uint32_t* from = __data_load;
+  // cppcheck-suppress comparePointers ; the linker script sets both symbols around one region
   for (uint32_t* to = __data_start; to < __data_end;) {
     *to++ = *from++;
   }
   // Zero-initialised data.
+  // cppcheck-suppress comparePointers ; the linker script sets both symbols around one region
   for (uint32_t* to = __bss_start; to < __bss_end;) {
     *to++ = 0;
   }

@@ -33,7 +33,7 @@ class Line {
     if (v < 0) text("-");
     double scale = 1;
     for (int i = 0; i < decimals; ++i) scale *= 10;
-    const uint64_t all = uint64_t(std::fabs(v) * scale + 0.5), unit = uint64_t(scale);
+    const uint64_t all = uint64_t(std::round(std::fabs(v) * scale)), unit = uint64_t(scale);
     number(all / unit);
     if (decimals == 0) return *this;
     text(".");

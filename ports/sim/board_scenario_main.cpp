@@ -16,6 +16,6 @@ sixdof::sim::SimBoard* board_storage() {
 
 int main() {
   sixdof::sim::ScenarioHooks hooks;
-  hooks.print = [](const char* line) { std::printf("%s\n", line); };
+  hooks.print = [](const char* line) { std::puts(line); };
   return sixdof::sim::run_board_scenario(*board_storage(), hooks) ? 0 : 1;
 }

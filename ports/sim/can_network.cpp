@@ -122,7 +122,7 @@ SimCanEndpoint* SimCanNetwork::attach() {
 }
 
 uint64_t SimCanNetwork::recovery_time_us() const {
-  const uint64_t bits = 128u * 11u;
+  const uint64_t bits = uint64_t{128} * 11u;
   const uint64_t rate = config_.bitrate == 0 ? 1u : config_.bitrate;
   return (bits * 1000000u + rate - 1u) / rate;
 }

@@ -123,6 +123,7 @@ class SimCanNetwork {
   explicit SimCanNetwork(const SimCanConfig& config = SimCanConfig{});
   SimCanNetwork(const SimCanNetwork&) = delete;  // endpoints point back at their network
   SimCanNetwork& operator=(const SimCanNetwork&) = delete;
+  ~SimCanNetwork() = default;
 
   /// The next free endpoint (filters: accept all), or nullptr when all kMaxEndpoints are taken.
   SimCanEndpoint* attach();
@@ -153,8 +154,8 @@ class SimCanNetwork {
   friend class SimCanEndpoint;
   struct InFlight {
     hal::CanFrame frame;
-    uint64_t due_us;
-    uint8_t from;
+    uint64_t due_us = 0;
+    uint8_t from = 0;
   };
   hal::CanResult transmit(SimCanEndpoint& from, const hal::CanFrame& frame);
   void deliver(const hal::CanFrame& frame, size_t from, uint64_t timestamp_us);

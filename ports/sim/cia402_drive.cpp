@@ -557,8 +557,8 @@ void Cia402Drive::apply_rpdo(const uint8_t* data) {
         target_velocity_ = int32_t(v);
         break;
       case 0x6060: {
-        const int8_t mode = int8_t(uint8_t(v));
-        if (mode == 3 || mode == 0 || (mode == 9 && !reject_mode_9_)) mode_ = mode;
+        const int8_t requested = int8_t(uint8_t(v));
+        if (requested == 3 || requested == 0 || (requested == 9 && !reject_mode_9_)) mode_ = requested;
         break;
       }
       default:
@@ -772,6 +772,7 @@ uint32_t Cia402Drive::sdo_upload_segment(uint8_t cs, uint8_t* r) {
   const uint32_t bytes = left < 7 ? left : 7;
   const bool last = bytes == left;
   r[0] = uint8_t(sdo_.toggle << 4 | (7 - bytes) << 1 | (last ? 1u : 0u));
+  // cppcheck-suppress knownConditionTrueFalse ; 1..7 bytes are left in a running upload
   for (uint32_t i = 0; i < bytes; ++i) r[1 + i] = uint8_t(sdo_.source[sdo_.done + i]);
   sdo_.done += bytes;
   sdo_.toggle ^= 1u;
@@ -861,10 +862,10 @@ uint32_t Cia402Drive::sdo_write(uint16_t index, uint8_t sub, uint32_t value, uin
       set_controlword(uint16_t(value));
       return 0;
     case 0x6060: {
-      const int8_t mode = int8_t(uint8_t(value));
-      if (mode == 9 && reject_mode_9_) return sdo_abort::kValueRange;
-      if (mode != 0 && mode != 3 && mode != 9) return sdo_abort::kValueRange;
-      mode_ = mode;
+      const int8_t requested = int8_t(uint8_t(value));
+      if (requested == 9 && reject_mode_9_) return sdo_abort::kValueRange;
+      if (requested != 0 && requested != 3 && requested != 9) return sdo_abort::kValueRange;
+      mode_ = requested;
       return 0;
     }
     case 0x60FF:
@@ -951,7 +952,7 @@ uint16_t Cia402Drive::statusword() const {
   constexpr uint16_t kRemote = 0x0200, kVoltage = 0x0010;
   switch (state_) {
     case Cia402State::NotReadyToSwitchOn:
-      return kRemote | 0x0000;
+      return kRemote;  // no state bit set
     case Cia402State::SwitchOnDisabled:
       return kRemote | 0x0040;
     case Cia402State::ReadyToSwitchOn:

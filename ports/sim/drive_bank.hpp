@@ -42,7 +42,7 @@ constexpr double kMaxSyncGap = 60.0;
 constexpr size_t kDriveFilters = 5;
 
 struct DriveBankParams {
-  PlantParams plant;        ///< transport_delay_cycles should be 0 (see above)
+  PlantParams plant{};      ///< transport_delay_cycles should be 0 (see above)
   Cia402DriveConfig drive;  ///< for all six; node_id and position_offset_m are set per leg
   double position_offset_m[kDrives] = {};
   uint8_t first_node_id = 1;  ///< drives get first_node_id .. first_node_id + 5
@@ -84,6 +84,7 @@ class DriveBank {
   explicit DriveBank(hal::CanBus& bus, const DriveBankParams& params = default_drive_bank_params());
   DriveBank(const DriveBank&) = delete;  // the drives' ports point back at the bank
   DriveBank& operator=(const DriveBank&) = delete;
+  ~DriveBank() = default;
 
   /// Plant at `pose` (at rest), drives powered on at now_us (boot-up after their boot delay).
   ResetStatus reset(const Geometry<double>& geometry, const Vector6<double>& pose, uint64_t now_us);

@@ -118,16 +118,16 @@ ResetStatus Plant::reset(const Geometry<double>& geometry, const Vector6<double>
   for (int i = 0; i < kAxes; ++i) {
     if (!std::isfinite(pose(i))) return ResetStatus::InvalidPose;
   }
-  const Vector6<double> lengths = LegVectors<double>(geometry, pose).lengths;
+  const Vector6<double> leg_lengths = LegVectors<double>(geometry, pose).lengths;
   for (int i = 0; i < kLegs; ++i) {
-    if (!(lengths(i) >= geometry.leg_min && lengths(i) <= geometry.leg_max)) return ResetStatus::InvalidPose;
+    if (!(leg_lengths(i) >= geometry.leg_min && leg_lengths(i) <= geometry.leg_max)) return ResetStatus::InvalidPose;
   }
   geometry_ = geometry;
   params_ = params;
   rng_ = Rng(params.seed);
   full_ = factors(params.leg, params.leg.substep_s);
   pose_ = pose;
-  length_ = lengths;
+  length_ = leg_lengths;
   velocity_.setZero();
   latest_.setZero();
   applied_.setZero();

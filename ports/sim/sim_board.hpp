@@ -32,6 +32,7 @@ class SimBoard {
   explicit SimBoard(const AppImage& image);
   SimBoard(const SimBoard&) = delete;
   SimBoard& operator=(const SimBoard&) = delete;
+  ~SimBoard() = default;
 
   /// The image the next launch() starts the App with (change it before launching).
   AppImage& image() { return image_; }

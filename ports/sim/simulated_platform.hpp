@@ -25,6 +25,7 @@ class SimulatedPlatform {
   explicit SimulatedPlatform(const SimulatedPlatformParams& params = default_platform_params());
   SimulatedPlatform(const SimulatedPlatform&) = delete;
   SimulatedPlatform& operator=(const SimulatedPlatform&) = delete;
+  ~SimulatedPlatform() = default;
 
   /// Plant at `pose` (at rest), network time now_us, drives powered on at now_us.
   ResetStatus reset(const Geometry<double>& geometry, const Vector6<double>& pose, uint64_t now_us);

@@ -19,6 +19,8 @@ hal::CanFrame SupervisorNode::mode_frame(protocol::ModeCommandCode c) {
   return f;
 }
 
+// A member like the node's other frame builders, although it needs none of the node's state.
+// NOLINTNEXTLINE(readability-convert-member-functions-to-static)
 hal::CanFrame SupervisorNode::execute_frame(uint8_t move_id, float scale, protocol::MotionProfile profile) const {
   hal::CanFrame f;
   protocol::encode(protocol::MoveExecute{move_id, profile, scale, scale, scale}, &f);

@@ -55,7 +55,7 @@ class SupervisorNode {
   hal::CanFrame execute_frame(uint8_t move_id, float scale = 1.0f,
                               protocol::MotionProfile profile = protocol::MotionProfile::Trapezoid) const;
   /// A streamed set-point pair (x, y, z, roll, pitch, yaw) with this sequence number.
-  bool stream(const Vector6<float>& setpoint, uint8_t sequence);
+  bool stream(const Vector6<float>& p, uint8_t sequence);
 
   /// Acks received so far (a serial number: the k-th ack has serial k).
   uint32_t acks() const { return acks_; }
@@ -65,9 +65,12 @@ class SupervisorNode {
   uint32_t statuses() const { return statuses_; }
   const protocol::Status& last_status() const { return status_; }
 
+  // The scenarios' knobs on this simulated node, set and read directly by the tests.
+  // NOLINTBEGIN(cppcoreguidelines-non-private-member-variables-in-classes)
   bool heartbeat = true;  ///< the supervisor's heartbeat; off: the App loses its supervisor
   uint64_t last_heartbeat_us = 0;
   Listener* listener = nullptr;
+  // NOLINTEND(cppcoreguidelines-non-private-member-variables-in-classes)
 
  private:
   void on_frame(const hal::CanFrame& f, uint64_t now_us);

@@ -87,7 +87,7 @@ struct FilterPlan {
 
 bool valid_frame(const hal::CanFrame& frame);  ///< dlc ≤ 8, id ≤ 0x7FF (0x1FFFFFFF when extended)
 TxImage encode_frame(const hal::CanFrame& frame);
-hal::CanFrame decode_frame(const RxImage& image);  ///< DLC above 8 reads as 8; bytes past the DLC are 0
+hal::CanFrame decode_frame(const RxImage& r);  ///< DLC above 8 reads as 8; bytes past the DLC are 0
 /// The bank registers for `filters` (count 0: accept all); Invalid for count > kMaxCanFilters, a null
 /// array with count > 0 or an id above 29 bits.
 hal::CanResult plan_filters(const hal::CanFilter* filters, size_t count, FilterPlan* plan);

@@ -167,7 +167,8 @@ constexpr unsigned kFilterBanksTotal = 28;  ///< shared by CAN1 and CAN2
 
 }  // namespace bxcan
 
-// RM0090's offsets.
+// RM0090's offsets (a macro: static_assert needs the member as a token).
+// NOLINTNEXTLINE(cppcoreguidelines-macro-usage)
 #define SIXDOF_BXCAN_OFFSET(member, offset) \
   static_assert(offsetof(BxCanRegisterBlock<volatile uint32_t>, member) == (offset), "bxCAN: " #member)
 SIXDOF_BXCAN_OFFSET(MCR, 0x000);

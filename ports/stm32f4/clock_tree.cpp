@@ -58,6 +58,7 @@ ClockTreeResult configure_clock_tree() {
   if ((fl.acr & flash::kAcrLatencyMask) != kFlashWaitStates) return result;
 
   // AHB /1 = 168 MHz, APB1 /4 = 42 MHz (its maximum), APB2 /2 = 84 MHz (its maximum).
+  // cppcheck-suppress badBitmaskCheck ; HPRE /1 is the field's zero value, named so every prescaler is stated
   rcc.cfgr = (rcc.cfgr & ~rcc::kCfgrPrescalerMask) | rcc::kCfgrHpreDiv1 | rcc::kCfgrPpre1Div4 | rcc::kCfgrPpre2Div2;
 
   rcc.cr |= rcc::kCrPllOn;

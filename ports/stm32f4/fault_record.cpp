@@ -28,7 +28,7 @@ bool in_ram(uint32_t address, uint32_t bytes) {
 }
 
 uint32_t ipsr() {
-  uint32_t v;
+  uint32_t v = 0;
   __asm__ volatile("mrs %0, ipsr" : "=r"(v));
   return v;
 }

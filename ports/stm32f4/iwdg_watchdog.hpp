@@ -24,7 +24,7 @@ constexpr IwdgSetting iwdg_setting(uint32_t timeout_ms) {
   IwdgSetting s;
   if (timeout_ms == 0 || timeout_ms > kIwdgMaxTimeoutMs) return s;
   for (uint8_t pr = 0; pr <= 6; ++pr) {
-    const uint64_t divider = 4u << pr;
+    const uint64_t divider = uint64_t{4} << pr;
     const uint64_t counts = (uint64_t(timeout_ms) * kLsiNominalHz + 500u * divider) / (1000u * divider);  // rounded
     if (counts >= 1 && counts <= 4096) {
       s.valid = true;

@@ -225,7 +225,7 @@ int main() {
   const ClockTreeResult clocks = configure_clock_tree();
   const uint32_t csr = rcc_regs().csr;
   rcc_regs().csr |= rcc::kCsrRmvf;  // the reset flags are sticky: cleared, so the next boot sees its own
-  FaultRecord record;
+  FaultRecord record{};
   const bool had_fault = take_fault_record(&record);
 
   BoardStatus& status = board_status;

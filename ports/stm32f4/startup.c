@@ -253,9 +253,11 @@ void Reset_Handler(void) {
   __asm__ volatile("dsb\n\tisb" ::: "memory");
 
   const uint32_t* from = __data_load;
+  // cppcheck-suppress comparePointers ; the linker script sets both symbols around one region
   for (uint32_t* to = __data_start; to < __data_end;) {
     *to++ = *from++;
   }
+  // cppcheck-suppress comparePointers ; the linker script sets both symbols around one region
   for (uint32_t* to = __bss_start; to < __bss_end;) {
     *to++ = 0;
   }

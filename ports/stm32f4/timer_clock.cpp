@@ -4,7 +4,8 @@
 
 namespace sixdof::stm32f4 {
 
-void TimerClock::start() {
+// A member although it touches only TIM2: it starts this clock, the one object that owns the timer.
+void TimerClock::start() {  // NOLINT(readability-convert-member-functions-to-static)
   rcc_regs().apb1enr |= rcc::kApb1Tim2;
   (void)rcc_regs().apb1enr;
   GeneralTimerRegisters& t = tim2_regs();
@@ -20,7 +21,7 @@ void TimerClock::start() {
 uint64_t TimerClock::now_us() const {
   // PRIMASK on for a few instructions: an interrupt (the CAN receive stamps its frames) may call this
   // between our read of the counter and the update of last_/wraps_.
-  uint32_t primask;
+  uint32_t primask = 0;
   __asm__ volatile("mrs %0, primask\n\tcpsid i" : "=r"(primask)::"memory");
   const uint32_t now = tim2_regs().cnt;
   if (now < last_) ++wraps_;
