@@ -70,16 +70,20 @@ def main():
     h_err = {fields(l)["errors"]: fields(l) for l in host if l.startswith("errors=")}
     if sorted(t_err) != sorted(h_err):
         failures.append(f"error lines differ: {sorted(t_err)} vs {sorted(h_err)}")
-    worst = 0.0
+    # Cumulative errors within 0.5 % + 0.01, final errors within 0.002 (mm or degrees).
+    worst = {"cumulative": (0.0, 0.0, ""), "final": (0.0, 0.0, "")}  # largest |difference|, its relative, where
     for name in sorted(set(t_err) & set(h_err)):
-        for key, rel, absolute in (("cumulative", 0.03, 0.02), ("final", 0.0, 0.002)):
+        for key, rel, absolute in (("cumulative", 0.005, 0.01), ("final", 0.0, 0.002)):
             tv = [float(v) for v in t_err[name][key].split(",")]
             hv = [float(v) for v in h_err[name][key].split(",")]
             for axis, (x, y) in enumerate(zip(tv, hv)):
-                worst = max(worst, abs(x - y))
+                if abs(x - y) > worst[key][0]:
+                    worst[key] = (abs(x - y), abs(x - y) / abs(y) if y else 0.0, f"{name} axis {axis}: {x} vs {y}")
                 if abs(x - y) > rel * abs(y) + absolute:
                     failures.append(f"{name} {key} axis {axis}: {x} on the target, {y} on the host")
-    print(f"target vs host: same phases, cycles and transitions; largest error difference {worst:.4f} (mm, deg)")
+    c, f = worst["cumulative"], worst["final"]
+    print(f"target vs host: same phases, cycles and transitions; largest cumulative-error difference {c[0]:.4f} "
+          f"({100 * c[1]:.2f} %, {c[2]}), largest final-error difference {f[0]:.4f} ({f[2]}) (mm, deg)")
     ipc = [fields(l) for l in target if l.startswith("instructions_per_cycle")]
     if not ipc:
         failures.append("the image printed no instructions_per_cycle line")
