@@ -77,6 +77,7 @@ class Motion {
   bool in_position() const { return in_position_; }
   const CycleResult<float>& last_cycle() const { return cycle_; }
   const Trajectory<float>& trajectory() const { return controller_.trajectory(); }
+  const WorkspaceController<float>& workspace_controller() const { return controller_; }
   uint32_t fk_cold_starts() const { return fk_cold_starts_; }
   /// The controller's clock at `now`: seconds since the current motion (move, hold, stream step) began.
   float time(uint64_t now) const;

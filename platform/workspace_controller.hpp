@@ -275,7 +275,7 @@ class WorkspaceController {
     NewtonStep<S>& fk_step = steps_[1 - current_step_];
     const NewtonStep<S>& kept = steps_[current_step_];
     fk_step.valid = false;
-    const Vector6<S> guess = pose_ + pose_rate_ * c.ts;
+    const Vector6<S> guess = predicted_pose(c.ts);
     const PoseEstimate<S> e = estimate_pose(*geometry_, seed_, leg_length, guess, c.fk, &fk_step, &kept);
     if (fk_step.valid) current_step_ = 1 - current_step_;
     r.fk_iterations = e.iterations;
@@ -341,6 +341,12 @@ class WorkspaceController {
   }
 
   const Vector6<S>& pose() const { return pose_; }
+  // What the next step() starts from, for replays of its stages (tools/bench/cycle_bench.cpp).
+  Vector6<S> predicted_pose(S ts) const { return pose_ + pose_rate_ * ts; }  ///< step()'s FK guess
+  const NewtonStep<S>& kept_newton_step() const { return steps_[current_step_]; }
+  const ReferenceWindows<S>& reference_windows() const { return windows_; }
+  const Vector6<S>& integral() const { return integral_; }
+  const Vector6<S>& last_command() const { return last_command_; }
 
  private:
   /// HoldWindow: the filtered errors and rates, and which axes are held; `resting`: the reference has

@@ -8,9 +8,11 @@
 //      cycles. App::poll + App::tick of every cycle that begins in Running is timed (steady_clock; the
 //      simulated platform and the supervisor's side are outside the timed region).
 //   2. The stages, in isolation, called on what the run recorded (leg lengths and velocities, poses,
-//      the trajectory and its clock, the drives' frames): the controller's own stage functions
-//      (platform/workspace_controller.hpp: estimate_pose, pose_rates, Trajectory::at, mpc_command,
-//      PiController::step, leg_velocities), the DriveMaster fed the drives' frames, Telemetry::publish,
+//      the trajectory and its clock, the drives' frames, and the controller's state each stage starts
+//      from: the predicted pose and the kept Newton step, the reference windows, the integral, the held
+//      axes): the controller's own stage functions (platform/workspace_controller.hpp: estimate_pose,
+//      pose_rates, ReferenceWindows::update or Trajectory::at, mpc_command, PiController::step,
+//      leg_velocities), the DriveMaster fed the drives' frames, Telemetry::publish,
 //      CommandSession::receive of a command, and the simulated CAN's share (the App's receives and
 //      sends on a configured copy of the network). The stages' results are checked against the run.
 //      The sum of the stages (telemetry and commands weighted by how often a cycle has them) is set
@@ -110,8 +112,16 @@ struct Record {
   int trajectory = -1;            ///< the move's trajectory (index into Scenario::trajectories), -1 while streaming
   float motion_t = 0;             ///< the controller's clock: s since the move began
   Vector6<float> lengths, rates;  ///< from the drives' TPDO1, as the App's master converts them
-  Vector6<float> guess;           ///< the pose of the previous cycle: FK's warm start
-  Vector6<float> last_command;    ///< Vr of the previous cycle (eq. 15)
+  // What the App's WorkspaceController started the cycle from and what its stages kept, so that each
+  // stage replays exactly what the App computed (Parts::check).
+  Vector6<float> guess;                  ///< FK's warm start: the pose predicted one period on
+  Vector6<float> last_command;           ///< Vr of the previous cycle (eq. 15)
+  Vector6<float> integral;               ///< the offset-free law's z before the cycle
+  NewtonStep<float> kept_before;         ///< the FK's kept Newton step (refines the guess)
+  NewtonStep<float> kept_after;          ///< the step the pose rates reuse
+  ReferenceWindows<float> windows;       ///< the reference windows before the cycle
+  std::array<float, kAxes * kMpcMaxReference> window_after{};  ///< axis i's window after, at i·kMpcMaxReference
+  uint8_t held = 0;                      ///< axes held still (HoldWindow)
   Vector6<float> pose, pose_rate, reference, axis_velocity, leg_velocity;
   int fk_iterations = 0;
   uint32_t cycle = 0;                         ///< the App's cycle count
@@ -226,8 +236,12 @@ class Scenario final : private sim::SimBoard::Listener {
     const bool measured =
         phase_active_ && before == SupervisorState::Running && (phase_ == Phase::Stream) == app().streaming();
     Record r;
-    r.guess = app().last_cycle().pose;
-    r.last_command = app().last_cycle().axis_velocity;
+    const WorkspaceController<float>& wc = app().motion().workspace_controller();
+    r.guess = wc.predicted_pose(image_.config.ts);
+    r.last_command = wc.last_command();
+    r.integral = wc.integral();
+    r.kept_before = wc.kept_newton_step();
+    r.windows = wc.reference_windows();
     r.commands = pending_commands_;
     r.cycle = app().stats().cycles;
     pending_commands_ = 0;
@@ -272,7 +286,13 @@ class Scenario final : private sim::SimBoard::Listener {
     r.axis_velocity = c.axis_velocity;
     r.leg_velocity = c.leg_velocity;
     r.fk_iterations = c.fk_iterations;
-    records_.push_back(r);
+    r.held = c.held;
+    r.kept_after = wc.kept_newton_step();
+    for (int i = 0; i < kAxes; ++i) {
+      const float* w = wc.reference_windows().window(i);
+      std::copy(w, w + kMpcMaxReference, r.window_after.begin() + ptrdiff_t(i) * kMpcMaxReference);
+    }
+    records_.push_back(std::move(r));
     if (measured) ++measured_;
   }
 
@@ -410,7 +430,7 @@ class Parts {
       // The Jacobian at each pose, for the leg-velocity stage (which takes it from the pose-rate stage).
       Matrix6<float> j;
       Vector6<float> rate;
-      pose_rates(geometry_, r.pose, r.rates, &j, &rate);
+      pose_rates(geometry_, r.pose, r.rates, &j, &rate, &r.kept_after);
       jacobians_.push_back(j);
       CanFrame hb;
       protocol::encode(protocol::SupervisorHeartbeat{uint8_t(k)}, &hb);
@@ -427,29 +447,41 @@ class Parts {
     const char* ph = key(p);
     part(m, "fk", ph, idx, [&](size_t k) {
       const Record& r = rec(k);
-      const PoseEstimate<float> e = estimate_pose(geometry_, &seed_, r.lengths, r.guess, settings_.fk);
+      const PoseEstimate<float> e = fk(r);
       return e.fk.pose(0) + float(e.iterations);
     });
     part(m, "jacobian", ph, idx, [&](size_t k) {
       const Record& r = rec(k);
       Matrix6<float> j;
       Vector6<float> rate;
-      return pose_rates(geometry_, r.pose, r.rates, &j, &rate) ? rate(0) : -1.0f;
-    });
-    part(m, "reference", ph, idx, [&](size_t k) {
-      const Record& r = rec(k);
-      return trajectory(r).at(r.motion_t).position(0);
+      return pose_rates(geometry_, r.pose, r.rates, &j, &rate, &r.kept_after) ? rate(0) : -1.0f;
     });
     if (p == Phase::Mpc) {
+      // The windows move on in place from cycle to cycle, as in the App (a copy of the App's at a gap).
+      size_t last = SIZE_MAX;
+      part(m, "reference", ph, idx, [&](size_t k) {
+        const Record& r = rec(k);
+        if (k != last + 1) windows_ = r.windows;
+        last = k;
+        windows_.update(trajectory(r), r.motion_t, settings_.ts, settings_.mpc);
+        return windows_.window(0)[0];
+      });
       part(m, "mpc", ph, idx, [&](size_t k) {
         const Record& r = rec(k);
         float sum = 0;
-        for (int i = 0; i < kAxes; ++i)
-          sum += mpc_command(settings_, i, trajectory(r), r.motion_t, r.pose(i), r.pose_rate(i), r.last_command(i))
+        for (int i = 0; i < kAxes; ++i) {
+          if ((r.held & (1u << i)) != 0) continue;
+          sum += mpc_command(settings_, i, window_after(r, i), r.pose(i), r.pose_rate(i), r.last_command(i),
+                             r.integral(i))
                      .velocity;
+        }
         return sum;
       });
     } else {
+      part(m, "reference", ph, idx, [&](size_t k) {
+        const Record& r = rec(k);
+        return trajectory(r).at(r.motion_t).position(0);
+      });
       for (PiController<float>& c : pi_) c.reset();
       part(m, "pi", ph, idx, [&](size_t k) {
         const Record& r = rec(k);
@@ -519,11 +551,11 @@ class Parts {
       for (size_t k : idx) {
         const Record& r = rec(k);
         if (r.phase == Phase::Stream) continue;
-        const PoseEstimate<float> e = estimate_pose(geometry_, &seed_, r.lengths, r.guess, settings_.fk);
+        const PoseEstimate<float> e = fk(r);
         if (!e.fk.converged || e.iterations != r.fk_iterations || e.fk.pose != r.pose) ++x.fk;
         Matrix6<float> j;
         Vector6<float> rate;
-        if (!pose_rates(geometry_, r.pose, r.rates, &j, &rate)) {
+        if (!pose_rates(geometry_, r.pose, r.rates, &j, &rate, &r.kept_after)) {
           ++x.jacobian;
         } else {
           const float d = (rate - r.pose_rate).cwiseAbs().maxCoeff();
@@ -531,15 +563,24 @@ class Parts {
           if (!(d == 0.0f)) ++x.jacobian;
         }
         const Trajectory<float>& traj = trajectory(r);
-        if (traj.at(r.motion_t).position != r.reference) ++x.reference;
         if (r.phase == Phase::Mpc) {
-          bool same = true;
+          ReferenceWindows<float> w = r.windows;
+          w.update(traj, r.motion_t, settings_.ts, settings_.mpc);
+          bool same_reference = true, same = true;
           for (int i = 0; i < kAxes; ++i) {
-            const VelocityCommand<float> v =
-                mpc_command(settings_, i, traj, r.motion_t, r.pose(i), r.pose_rate(i), r.last_command(i));
-            same = same && v.velocity == r.axis_velocity(i);
+            const int length = 2 * (settings_.mpc[i].horizon + 1);
+            same_reference = same_reference && w.window(i)[0] == r.reference(i) &&
+                             std::equal(w.window(i), w.window(i) + length, window_after(r, i));
+            const float v = (r.held & (1u << i)) != 0 ? 0.0f
+                                                       : mpc_command(settings_, i, window_after(r, i), r.pose(i),
+                                                                     r.pose_rate(i), r.last_command(i), r.integral(i))
+                                                             .velocity;
+            same = same && v == r.axis_velocity(i);
           }
+          if (!same_reference) ++x.reference;
           if (!same) ++x.mpc;
+        } else if (traj.at(r.motion_t).position != r.reference) {
+          ++x.reference;
         }
         bool limited = false;
         if (leg_velocities(j, r.axis_velocity, settings_.max_leg_velocity, &limited) != r.leg_velocity) ++x.legs;
@@ -554,6 +595,14 @@ class Parts {
 
  private:
   const Record& rec(size_t k) const { return s_.records()[k]; }
+  /// Stage 1 as the App ran it: from the predicted pose, refining with the kept Newton step.
+  PoseEstimate<float> fk(const Record& r) const {
+    NewtonStep<float> taken;
+    return estimate_pose(geometry_, &seed_, r.lengths, r.guess, settings_.fk, &taken, &r.kept_before);
+  }
+  static const float* window_after(const Record& r, int axis) {
+    return r.window_after.data() + ptrdiff_t(axis) * kMpcMaxReference;
+  }
   const Trajectory<float>& trajectory(const Record& r) const {
     if (r.trajectory < 0) throw std::logic_error("a measured move cycle without its trajectory");
     return s_.trajectories()[size_t(r.trajectory)];
@@ -677,6 +726,7 @@ class Parts {
   MprSeed<float> seed_;
   ControllerSettings<float> settings_;
   PiController<float> pi_[kAxes];
+  ReferenceWindows<float> windows_;  ///< the reference stage's, moved on from cycle to cycle
   std::vector<size_t> measured_[3], all_[3];
   std::vector<Matrix6<float>> jacobians_;
   std::vector<CanFrame> heartbeat_frames_;
@@ -722,7 +772,7 @@ struct PartRow {
 const PartRow kRows[] = {
     {"fk", "estimate_pose: FK warm start (float)"},
     {"jacobian", "pose_rates: Jacobian + LU + solve"},
-    {"reference", "reference: Trajectory::at"},
+    {"reference", "reference: windows (MPC), at() (PI)"},
     {"mpc", "MPC: 6 x mpc_command (window, row, eq. 15)"},
     {"pi", "PI: 6 x PiController::step"},
     {"legs", "leg_velocities: J * Vr, drive limit"},
