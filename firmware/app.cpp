@@ -111,7 +111,9 @@ void App::set_receive_filters() {
   size_t n = 0, count = 0;
   const protocol::MessageDef* defs = protocol::message_defs(&count);
   for (size_t i = 0; i < count && n < kCommandFilters; ++i) {
-    if (std::strcmp(defs[i].receiver, "CONTROLLER") == 0) filters[n++] = hal::CanFilter{defs[i].id, 0x7FF};
+    if (std::strcmp(defs[i].receiver, "CONTROLLER") != 0) continue;
+    // The E-stop's own filter is a priority one: no flood on the other identifiers can drop it.
+    filters[n++] = hal::CanFilter{defs[i].id, 0x7FF, defs[i].kind == protocol::MessageKind::EStop};
   }
   n += master_.receive_filters(filters + n, DriveMaster::kReceiveFilters);
   // A controller with fewer filters takes everything; poll() sorts it out in software.

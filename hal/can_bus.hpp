@@ -47,9 +47,17 @@ struct CanBusStatus {
 };
 
 /// Accept a frame when (frame.id & mask) == (id & mask).
+///
+/// `priority`: frames that match a priority filter are kept in a receive buffer of their own, which a
+/// flood on the other filters cannot fill, and receive() returns them before any other pending frame
+/// (in the order they came among themselves). For the few identifiers that must not be lost behind
+/// ordinary traffic (the E-stop). A port with a single receive buffer treats it as an ordinary filter:
+/// SocketCAN (the kernel's socket buffer holds thousands of frames) and the simulated endpoint
+/// (ports/sim) do; the bxCAN port gives priority filters their own hardware FIFO and ring.
 struct CanFilter {
   uint32_t id = 0;
   uint32_t mask = 0;
+  bool priority = false;
 };
 
 /// Bits a classic CAN data frame occupies on the wire with worst-case bit
@@ -101,7 +109,7 @@ class CanBus {
  public:
   /// Queues a frame for transmission; never blocks.
   virtual CanResult send(const CanFrame& frame) = 0;
-  /// Takes the oldest received frame that passes the filters; never blocks.
+  /// Takes the oldest received frame that passes the filters, one of a priority filter first; never blocks.
   virtual CanResult receive(CanFrame* frame) = 0;
   /// State, error counters and receive overruns in one call (one consistent reading).
   virtual CanBusStatus status() const = 0;

@@ -56,6 +56,11 @@ sixdof_add_cpputest(unit_stm32f4_bxcan LABEL unit
   SOURCES unit/test_bxcan.cpp ${PROJECT_SOURCE_DIR}/ports/stm32f4/bxcan.cpp
   LIBS sixdof_hal)
 
+# The App's receive filters (the E-stop's a priority one) and how the bxCAN planner fits them.
+sixdof_add_cpputest(unit_app_filters LABEL unit
+  SOURCES unit/test_app_filters.cpp ${PROJECT_SOURCE_DIR}/ports/stm32f4/bxcan.cpp
+  LIBS sixdof_firmware)
+
 # ---- host-tool suites ------------------------------------------------------------------------------
 
 # The platform-file reader, the MPR fitter and the outputs (tools/common).
@@ -112,7 +117,7 @@ sixdof_add_cpputest(unit_tools_linux LABEL unit
 # tests/support headers they include may include tools/ or toml++. Checked at every configure.
 set(core_runners
   unit_fixed unit_trajectory unit_kinematics unit_control unit_firmware unit_protocol unit_sim_can
-  unit_plant unit_sim_board unit_no_allocation integration_drives integration_fault_soak)
+  unit_plant unit_sim_board unit_no_allocation integration_drives integration_fault_soak unit_app_filters)
 set(core_libraries sixdof_platform sixdof_protocol sixdof_firmware sixdof_sim sixdof_sim_board CppUTest CppUTestExt)
 string(REPLACE ";" ", " core_library_text "${core_libraries}")
 

@@ -23,36 +23,41 @@ unsigned ones(uint32_t v) {
   return n;
 }
 
-// One acceptance filter on its identifier width; id has no bits outside mask.
+// One acceptance filter on its identifier width; id has no bits outside mask. Priority ones go to FIFO 1.
 struct Entry {
   uint32_t id;
   uint32_t mask;
   bool extended;
+  bool priority;
 };
 
 uint32_t full_mask(const Entry& e) { return e.extended ? kExtendedIds : kStandardIds; }
 bool exact(const Entry& e) { return e.mask == full_mask(e); }
 // Identifiers the filter lets through.
 uint64_t accepted(const Entry& e) { return uint64_t(1) << ((e.extended ? 29u : 11u) - ones(e.mask)); }
-// a lets through everything b does
+// a lets through everything b does, into the same FIFO
 bool covers(const Entry& a, const Entry& b) {
-  return a.extended == b.extended && (a.mask & ~b.mask) == 0 && ((a.id ^ b.id) & a.mask) == 0;
+  return a.extended == b.extended && a.priority == b.priority && (a.mask & ~b.mask) == 0 &&
+         ((a.id ^ b.id) & a.mask) == 0;
 }
 Entry merged(const Entry& a, const Entry& b) {
   const uint32_t mask = a.mask & b.mask & ~(a.id ^ b.id);
-  return Entry{a.id & mask, mask, a.extended};
+  return Entry{a.id & mask, mask, a.extended, a.priority};
 }
 
-// Filters of each kind and the banks they take: standard exact 4 per bank (16-bit list), standard
-// masked 2 (16-bit mask), extended exact 2 (32-bit list), extended masked 1 (32-bit mask).
+// 0 standard exact, 1 standard masked, 2 extended exact, 3 extended masked.
+int kind_of(const Entry& e) { return (e.extended ? 2 : 0) + (exact(e) ? 0 : 1); }
+
+// Filters of each kind per FIFO, and the banks they take (a bank serves one FIFO): standard exact 4 per
+// bank (16-bit list), standard masked 2 (16-bit mask), extended exact 2 (32-bit list), extended masked
+// 1 (32-bit mask).
 struct Kinds {
-  int standard_exact = 0, standard_masked = 0, extended_exact = 0, extended_masked = 0;
-  void add(const Entry& e, int n) {
-    int& k = e.extended ? (exact(e) ? extended_exact : extended_masked) : (exact(e) ? standard_exact : standard_masked);
-    k += n;
-  }
+  int count[2][4] = {};  // [priority][kind]
+  void add(const Entry& e, int n) { count[e.priority ? 1 : 0][kind_of(e)] += n; }
   int banks() const {
-    return (standard_exact + 3) / 4 + (standard_masked + 1) / 2 + (extended_exact + 1) / 2 + extended_masked;
+    int b = 0;
+    for (const int* k : count) b += (k[0] + 3) / 4 + (k[1] + 1) / 2 + (k[2] + 1) / 2 + k[3];
+    return b;
   }
 };
 
@@ -68,6 +73,65 @@ size_t drop_covered(Entry* e, size_t n, size_t i) {
 
 uint32_t half16(uint32_t standard_id) { return (standard_id << F16_STID_SHIFT) & 0xFFFFu; }
 uint32_t word32(const Entry& e) { return e.extended ? (e.id << IR_EXID_SHIFT) | IR_IDE : e.id << IR_STID_SHIFT; }
+
+// The bank registers for the filters e[0..n) (they fit): the priority filters' banks (FIFO 1) first, then
+// the others' (FIFO 0), each in the order standard exact, standard masked, extended exact, extended
+// masked; a bank's unused slots repeat its first filter.
+FilterPlan bank_plan(const Entry* e, size_t n) {
+  FilterPlan p;
+  p.fm1r = p.fs1r = p.fa1r = 0;
+  unsigned bank = 0;
+  bool to_fifo1 = true;
+  const auto emit = [&](bool list, bool scale32, uint32_t fr1, uint32_t fr2) {
+    if (list) p.fm1r |= 1u << bank;
+    if (scale32) p.fs1r |= 1u << bank;
+    if (to_fifo1) p.ffa1r |= 1u << bank;
+    p.fa1r |= 1u << bank;
+    p.fr[bank][0] = fr1;
+    p.fr[bank][1] = fr2;
+    ++bank;
+  };
+  Entry group[4];
+  unsigned in_group = 0;
+  const auto flush = [&](int kind) {
+    if (in_group == 0) return;
+    const size_t slots = kind == 0 ? 4 : 2;
+    for (size_t s = in_group; s < slots; ++s) group[s] = group[0];
+    switch (kind) {
+      case 0:  // 16-bit list: four identifiers
+        emit(true, false, half16(group[0].id) | (half16(group[1].id) << 16),
+             half16(group[2].id) | (half16(group[3].id) << 16));
+        break;
+      case 1: {  // 16-bit mask: [mask | id] twice; IDE and RTR must be 0 (standard data frames)
+        const auto slot = [](const Entry& x) { return half16(x.id) | ((half16(x.mask) | F16_RTR | F16_IDE) << 16); };
+        emit(false, false, slot(group[0]), slot(group[1]));
+        break;
+      }
+      case 2:  // 32-bit list: two identifiers
+        emit(true, true, word32(group[0]), word32(group[1]));
+        break;
+      default:  // 32-bit mask: IDE must be 1, RTR 0
+        emit(false, true, word32(group[0]), (group[0].mask << IR_EXID_SHIFT) | IR_IDE | IR_RTR);
+        break;
+    }
+    in_group = 0;
+  };
+  for (const bool priority : {true, false}) {
+    to_fifo1 = priority;
+    for (int kind = 0; kind < 4; ++kind) {
+      const size_t slots = kind == 0 ? 4 : kind == 3 ? 1 : 2;
+      for (size_t k = 0; k < n; ++k) {
+        const Entry& x = e[k];
+        if (x.priority != priority || kind_of(x) != kind) continue;
+        group[in_group++] = x;
+        if (in_group == slots) flush(kind);
+      }
+      flush(kind);
+    }
+  }
+  p.banks = uint8_t(bank);
+  return p;
+}
 
 }  // namespace
 
@@ -126,6 +190,7 @@ CanResult plan_filters(const hal::CanFilter* filters, size_t count, FilterPlan* 
       return CanResult::Invalid;
     }
     x.id = f.id & x.mask;
+    x.priority = f.priority;
     bool redundant = false;
     for (size_t k = 0; k < n && !redundant; ++k) redundant = covers(e[k], x);
     if (redundant) continue;
@@ -145,7 +210,7 @@ CanResult plan_filters(const hal::CanFilter* filters, size_t count, FilterPlan* 
     bool found = false;
     for (size_t i = 0; i < n; ++i) {
       for (size_t j = i + 1; j < n; ++j) {
-        if (e[i].extended != e[j].extended) continue;
+        if (e[i].extended != e[j].extended || e[i].priority != e[j].priority) continue;
         const Entry m = merged(e[i], e[j]);
         Kinds after = kinds;
         after.add(e[i], -1);
@@ -162,7 +227,7 @@ CanResult plan_filters(const hal::CanFilter* filters, size_t count, FilterPlan* 
         }
       }
     }
-    if (!found) return CanResult::Error;  // cannot happen: one filter of each kind fits in 4 banks
+    if (!found) return CanResult::Error;  // cannot happen: one filter of each kind and FIFO fits in 8 banks
     e[best_i] = merged(e[best_i], e[best_j]);
     e[best_j] = e[n - 1];
     --n;  // best_i < best_j: the merged filter stays where it is
@@ -172,56 +237,7 @@ CanResult plan_filters(const hal::CanFilter* filters, size_t count, FilterPlan* 
     ++merges;
   }
 
-  // Emit: standard exact, standard masked, extended exact, extended masked; a bank's unused slots
-  // repeat its first filter.
-  FilterPlan p;
-  p.fm1r = p.fs1r = p.fa1r = 0;
-  unsigned bank = 0;
-  const auto emit = [&](bool list, bool scale32, uint32_t fr1, uint32_t fr2) {
-    if (list) p.fm1r |= 1u << bank;
-    if (scale32) p.fs1r |= 1u << bank;
-    p.fa1r |= 1u << bank;
-    p.fr[bank][0] = fr1;
-    p.fr[bank][1] = fr2;
-    ++bank;
-  };
-  Entry group[4];
-  unsigned in_group = 0;
-  const auto flush = [&](int kind) {
-    if (in_group == 0) return;
-    const size_t slots = kind == 0 ? 4 : 2;
-    for (size_t s = in_group; s < slots; ++s) group[s] = group[0];
-    switch (kind) {
-      case 0:  // 16-bit list: four identifiers
-        emit(true, false, half16(group[0].id) | (half16(group[1].id) << 16),
-             half16(group[2].id) | (half16(group[3].id) << 16));
-        break;
-      case 1: {  // 16-bit mask: [mask | id] twice; IDE and RTR must be 0 (standard data frames)
-        const auto slot = [](const Entry& x) { return half16(x.id) | ((half16(x.mask) | F16_RTR | F16_IDE) << 16); };
-        emit(false, false, slot(group[0]), slot(group[1]));
-        break;
-      }
-      case 2:  // 32-bit list: two identifiers
-        emit(true, true, word32(group[0]), word32(group[1]));
-        break;
-      default:  // 32-bit mask: IDE must be 1, RTR 0
-        emit(false, true, word32(group[0]), (group[0].mask << IR_EXID_SHIFT) | IR_IDE | IR_RTR);
-        break;
-    }
-    in_group = 0;
-  };
-  for (int kind = 0; kind < 4; ++kind) {
-    const size_t slots = kind == 0 ? 4 : kind == 3 ? 1 : 2;
-    for (size_t k = 0; k < n; ++k) {
-      const Entry& x = e[k];
-      const int kind_of = (x.extended ? 2 : 0) + (exact(x) ? 0 : 1);
-      if (kind_of != kind) continue;
-      group[in_group++] = x;
-      if (in_group == slots) flush(kind);
-    }
-    flush(kind);
-  }
-  p.banks = uint8_t(bank);
+  FilterPlan p = bank_plan(e, n);
   p.merges = merges;
   *plan = p;
   return CanResult::Ok;

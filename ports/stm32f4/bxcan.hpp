@@ -1,17 +1,20 @@
 // hal::CanBus on the STM32F407's bxCAN1 (RM0090, chapter "Controller area network (bxCAN)"),
 // interrupt-driven, no heap, fixed capacities. Pins (PB8/PB9, PD0/PD1, ...), the CAN1 clock enable
-// in RCC, the APB1 frequency and the NVIC (priorities, enabling CAN1_TX, CAN1_RX0, CAN1_SCE) are the
-// board's business: construct the driver once the CAN1 clock runs (the constructor touches no
-// register), then call start(), then enable the three interrupts, whose handlers call
-// on_tx_interrupt(), on_rx0_interrupt() and on_error_interrupt().
+// in RCC, the APB1 frequency and the NVIC (priorities, enabling CAN1_TX, CAN1_RX0, CAN1_RX1, CAN1_SCE)
+// are the board's business: construct the driver once the CAN1 clock runs (the constructor touches no
+// register), then call start(), then enable the four interrupts, whose handlers call
+// on_tx_interrupt(), on_rx0_interrupt(), on_rx1_interrupt() and on_error_interrupt().
 //
 // Contexts and who owns what:
 // - Thread mode (the context of App::poll()/tick()): every hal::CanBus method and start(). It owns the
-//   receive ring's tail, the transmit queue's head, the filter plan and the started flag.
-// - CAN1_RX0 (on_rx0_interrupt): drains hardware FIFO 0 into the receive ring, stamps each frame with
-//   the clock, and counts hardware overruns (FOVR0) and ring-full drops; it owns the ring's head and
-//   those two counters. Ring: kRxCapacity frames, single producer (this interrupt), single consumer
-//   (receive()), lock-free with acquire/release indices.
+//   two receive rings' tails, the transmit queue's head, the filter plan and the started flag.
+// - CAN1_RX0 (on_rx0_interrupt): drains hardware FIFO 0 (the ordinary filters' frames) into the
+//   receive ring, stamps each frame with the clock, and counts hardware overruns (FOVR0) and ring-full
+//   drops; it owns the ring's head and those counters. Ring: kRxCapacity frames, single producer (this
+//   interrupt), single consumer (receive()), lock-free with acquire/release indices.
+// - CAN1_RX1 (on_rx1_interrupt): the same for hardware FIFO 1 (the priority filters' frames) and the
+//   priority ring of kPriorityRxCapacity frames, with counters of its own (FOVR1, its ring's drops).
+//   receive() empties the priority ring before it takes from the other.
 // - CAN1_TX (on_tx_interrupt): clears RQCPx and moves queued frames into free mailboxes. The mailboxes
 //   and the transmit queue's tail belong to whichever context "pumps": send() pumps too, so a thread
 //   pump raises a flag, and a TX interrupt that preempts it leaves its pump to the thread, which runs
@@ -23,14 +26,19 @@
 // - MCR: TXFP = 1 (mailboxes go out in request order, so frames leave in the order send() queued
 //   them), ABOM = 0 (no automatic bus-off recovery), NART = 0 (automatic retransmission), RFLM = 0.
 // - Filters: set_filters() programs CAN1's 14 banks (0..13; FMR.CAN2SB is left at its reset value,
-//   14), all to FIFO 0, inside filter-init mode (FMR.FINIT). 11-bit filters match standard data
-//   frames, others (id or mask above 0x7FF) extended data frames, as in the SocketCAN port; exact
-//   identifiers (mask 0x7FF) go four to a bank (16-bit list mode), masked ones two (16-bit mask mode);
-//   extended ones two exact or one masked (32-bit). Count 0 accepts everything, RTR and extended
+//   14) inside filter-init mode (FMR.FINIT). Priority filters (hal::CanFilter::priority) get banks of
+//   their own, assigned to FIFO 1 (FFA1R), the lowest-numbered ones; every other bank goes to FIFO 0.
+//   A priority and an ordinary filter are never merged nor share a bank; where they overlap, RM0090's
+//   filter order decides (32-bit before 16-bit scale, list before mask mode, then the lower bank,
+//   i.e. the priority one among equals). 11-bit filters match standard data frames, others (id or
+//   mask above 0x7FF) extended data frames, as in the SocketCAN port; exact identifiers (mask 0x7FF)
+//   go four to a bank (16-bit list mode), masked ones two (16-bit mask mode); extended ones two exact
+//   or one masked (32-bit). Count 0 accepts everything, RTR and extended
 //   frames included. When the filters need more than 14 banks they are merged, never refused: the
 //   pair whose merge (mask = m1 & m2 & ~(id1 ^ id2)) frees a bank and lets the fewest extra
 //   identifiers through is merged first, again until they fit, so the hardware accepts a superset of
-//   what was asked and the firmware ignores the rest (plan_filters(), FilterPlan::merges).
+//   what was asked and the firmware ignores the rest (plan_filters(), FilterPlan::merges); merges stay
+//   within one FIFO's filters.
 // - Transmit: three mailboxes plus a queue of kTxQueueCapacity frames; send() returns Full when both
 //   are full.
 // - Bus state from ESR: BOFF → BusOff, EPVF → ErrorPassive, EWGF → ErrorWarning, else ErrorActive;
@@ -40,14 +48,14 @@
 //   then requests initialization mode and leaves it, after which the controller waits for 128 × 11
 //   recessive bits; status() says BusOff (and send() refuses) until the hardware has cleared BOFF.
 //   recover() when not started runs start().
-// - Receive overruns (CanBusStatus::rx_overruns) = FOVR0 events + ring-full drops. FOVR0 is a flag,
-//   not a count: frames lost while it was already set count once (FOVIE0 makes the interrupt come at
-//   the first one).
+// - Receive overruns (CanBusStatus::rx_overruns) = FOVR0 and FOVR1 events + both rings' full drops.
+//   FOVRx is a flag, not a count: frames lost while it was already set count once (FOVIEx makes the
+//   interrupt come at the first one).
 //
 // The driver is a template over the register block's type (BasicBxCan<Regs>): BxCan is it on the
 // MCU's volatile block (bxcan.cpp instantiates it), and the host tests run the same code on a fake
 // block whose registers answer like the hardware (tests/support/fake_bxcan.hpp). The bounded waits
-// (INAK, SLAK, RFOM0) count register polls (kWaitPolls), so they need no clock.
+// (INAK, SLAK, RFOMx) count register polls (kWaitPolls), so they need no clock.
 #pragma once
 
 #include <atomic>
@@ -77,9 +85,10 @@ struct RxImage {
 
 /// The filter registers for CAN1's banks; the default accepts everything (bank 0, 32-bit mask 0).
 struct FilterPlan {
-  uint32_t fm1r = 0;  ///< list mode bits (banks 0..13)
-  uint32_t fs1r = 1;  ///< 32-bit scale bits
-  uint32_t fa1r = 1;  ///< active banks
+  uint32_t fm1r = 0;   ///< list mode bits (banks 0..13)
+  uint32_t fs1r = 1;   ///< 32-bit scale bits
+  uint32_t ffa1r = 0;  ///< banks assigned to FIFO 1 (the priority filters')
+  uint32_t fa1r = 1;   ///< active banks
   uint32_t fr[kCan1FilterBanks][2] = {};
   uint8_t banks = 1;   ///< banks in use
   uint8_t merges = 0;  ///< filters merged to fit (0: the hardware accepts exactly what was asked)
@@ -96,29 +105,33 @@ hal::CanBusState state_from_esr(uint32_t esr);
 template <class Regs>
 class BasicBxCan : public hal::CanBus {
  public:
-  static constexpr size_t kRxCapacity = 64;       ///< receive ring, frames (a power of two)
-  static constexpr size_t kTxQueueCapacity = 32;  ///< software transmit queue, frames (a power of two)
-  static constexpr uint32_t kWaitPolls = 100000;  ///< bounded waits on INAK/SLAK: register reads (~ms)
-  static constexpr uint32_t kReleasePolls = 256;  ///< bounded wait for RFOM0 to clear
-  static constexpr unsigned kRxDrainLimit = 16;   ///< frames per receive interrupt (it comes again)
-  static_assert((kRxCapacity & (kRxCapacity - 1)) == 0 && (kTxQueueCapacity & (kTxQueueCapacity - 1)) == 0,
-                "capacities are powers of two");
+  static constexpr size_t kRxCapacity = 64;         ///< receive ring (FIFO 0), frames (a power of two)
+  static constexpr size_t kPriorityRxCapacity = 8;  ///< priority receive ring (FIFO 1), frames (a power of two)
+  static constexpr size_t kTxQueueCapacity = 32;    ///< software transmit queue, frames (a power of two)
+  static constexpr uint32_t kWaitPolls = 100000;    ///< bounded waits on INAK/SLAK: register reads (~ms)
+  static constexpr uint32_t kReleasePolls = 256;    ///< bounded wait for RFOMx to clear
+  static constexpr unsigned kRxDrainLimit = 16;     ///< frames per receive interrupt (it comes again)
+  static_assert((kTxQueueCapacity & (kTxQueueCapacity - 1)) == 0, "capacities are powers of two");
 
-  static constexpr uint32_t kInterrupts = bxcan::IER_FMPIE0 | bxcan::IER_FOVIE0 | bxcan::IER_TMEIE | bxcan::IER_ERRIE |
-                                          bxcan::IER_EWGIE | bxcan::IER_EPVIE | bxcan::IER_BOFIE | bxcan::IER_LECIE;
+  static constexpr uint32_t kInterrupts = bxcan::IER_FMPIE0 | bxcan::IER_FOVIE0 | bxcan::IER_FMPIE1 |
+                                          bxcan::IER_FOVIE1 | bxcan::IER_TMEIE | bxcan::IER_ERRIE | bxcan::IER_EWGIE |
+                                          bxcan::IER_EPVIE | bxcan::IER_BOFIE | bxcan::IER_LECIE;
 
   /// What happened since start(); each counter has one writer (the context named).
   struct Counters {
-    uint32_t sent = 0;              ///< TX interrupt: mailboxes completed with TXOK
-    uint32_t tx_aborted = 0;        ///< TX interrupt: mailboxes completed without TXOK (aborted)
-    uint32_t tx_full = 0;           ///< thread: send() returned Full
-    uint32_t tx_flushed = 0;        ///< thread: queued frames dropped at bus-off
-    uint32_t received = 0;          ///< RX interrupt: frames put into the ring
-    uint32_t fifo_overruns = 0;     ///< RX interrupt: FOVR0 seen
-    uint32_t ring_drops = 0;        ///< RX interrupt: frames dropped because the ring was full
-    uint32_t bus_errors = 0;        ///< SCE interrupt: a new error code in ESR.LEC
-    uint32_t error_interrupts = 0;  ///< SCE interrupt: calls
-    uint8_t last_error_code = 0;    ///< SCE interrupt: the last LEC (1 stuff … 6 CRC)
+    uint32_t sent = 0;                    ///< TX interrupt: mailboxes completed with TXOK
+    uint32_t tx_aborted = 0;              ///< TX interrupt: mailboxes completed without TXOK (aborted)
+    uint32_t tx_full = 0;                 ///< thread: send() returned Full
+    uint32_t tx_flushed = 0;              ///< thread: queued frames dropped at bus-off
+    uint32_t received = 0;                ///< RX0 interrupt: frames put into the ring
+    uint32_t fifo_overruns = 0;           ///< RX0 interrupt: FOVR0 seen
+    uint32_t ring_drops = 0;              ///< RX0 interrupt: frames dropped because the ring was full
+    uint32_t priority_received = 0;       ///< RX1 interrupt: frames put into the priority ring
+    uint32_t priority_fifo_overruns = 0;  ///< RX1 interrupt: FOVR1 seen
+    uint32_t priority_ring_drops = 0;     ///< RX1 interrupt: frames dropped because the priority ring was full
+    uint32_t bus_errors = 0;              ///< SCE interrupt: a new error code in ESR.LEC
+    uint32_t error_interrupts = 0;        ///< SCE interrupt: calls
+    uint8_t last_error_code = 0;          ///< SCE interrupt: the last LEC (1 stuff … 6 CRC)
   };
 
   BasicBxCan(Regs& regs, BitTiming timing, const hal::Clock* clock = nullptr)
@@ -141,8 +154,9 @@ class BasicBxCan : public hal::CanBus {
     regs_->BTR = btr_value(timing_);
     regs_->TSR = TSR_ABRQ(0) | TSR_ABRQ(1) | TSR_ABRQ(2) | TSR_RQCP_ALL;  // nothing of an earlier run
     regs_->RF0R = RFR_FULL | RFR_FOVR;
-    rx_head_.store(0, std::memory_order_relaxed);
-    rx_tail_.store(0, std::memory_order_relaxed);
+    regs_->RF1R = RFR_FULL | RFR_FOVR;
+    rx_.clear();
+    priority_rx_.clear();
     tx_head_.store(0, std::memory_order_relaxed);
     tx_tail_.store(0, std::memory_order_relaxed);
     pumping_.store(false);
@@ -159,37 +173,14 @@ class BasicBxCan : public hal::CanBus {
     return hal::CanResult::Ok;
   }
 
-  /// CAN1_RX0_IRQHandler.
+  /// CAN1_RX0_IRQHandler: FIFO 0 into the receive ring.
   void on_rx0_interrupt() {
-    using namespace bxcan;
-    for (unsigned i = 0; i < kRxDrainLimit; ++i) {
-      const uint32_t rf = regs_->RF0R;
-      const uint32_t flags = rf & (RFR_FULL | RFR_FOVR);
-      if (rf & RFR_FOVR) bump(counters_.fifo_overruns);
-      if ((rf & RFR_FMP_MASK) == 0) {
-        if (flags != 0) regs_->RF0R = flags;
-        return;
-      }
-      RxImage image;
-      image.rir = regs_->rx[0].RIR;
-      image.rdtr = regs_->rx[0].RDTR;
-      image.rdlr = regs_->rx[0].RDLR;
-      image.rdhr = regs_->rx[0].RDHR;
-      image.timestamp_us = clock_ != nullptr ? clock_->now_us() : 0u;
-      const uint32_t head = rx_head_.load(std::memory_order_relaxed);
-      if (head - rx_tail_.load(std::memory_order_acquire) >= kRxCapacity) {
-        bump(counters_.ring_drops);
-      } else {
-        rx_[head & (kRxCapacity - 1)] = image;
-        rx_head_.store(head + 1, std::memory_order_release);
-        bump(counters_.received);
-      }
-      regs_->RF0R = RFR_RFOM | flags;  // release the output mailbox (FULL0/FOVR0 cleared with it)
-      uint32_t polls = 0;
-      while ((uint32_t(regs_->RF0R) & RFR_RFOM) != 0) {
-        if (++polls >= kReleasePolls) return;  // not released yet: the pending interrupt brings us back
-      }
-    }
+    drain(regs_->RF0R, regs_->rx[0], rx_, counters_.fifo_overruns, counters_.ring_drops, counters_.received);
+  }
+  /// CAN1_RX1_IRQHandler: FIFO 1 (the priority filters') into the priority ring.
+  void on_rx1_interrupt() {
+    drain(regs_->RF1R, regs_->rx[1], priority_rx_, counters_.priority_fifo_overruns, counters_.priority_ring_drops,
+          counters_.priority_received);
   }
 
   /// CAN1_TX_IRQHandler.
@@ -246,12 +237,11 @@ class BasicBxCan : public hal::CanBus {
     return hal::CanResult::Ok;
   }
 
+  /// The priority ring's frames first, then the other ring's.
   hal::CanResult receive(hal::CanFrame* frame) override {
     if (frame == nullptr) return hal::CanResult::Invalid;
-    const uint32_t tail = rx_tail_.load(std::memory_order_relaxed);
-    if (tail == rx_head_.load(std::memory_order_acquire)) return hal::CanResult::Empty;
-    const RxImage image = rx_[tail & (kRxCapacity - 1)];
-    rx_tail_.store(tail + 1, std::memory_order_release);
+    RxImage image;
+    if (!priority_rx_.take(&image) && !rx_.take(&image)) return hal::CanResult::Empty;
     *frame = decode_frame(image);
     return hal::CanResult::Ok;
   }
@@ -262,8 +252,11 @@ class BasicBxCan : public hal::CanBus {
     s.state = started_ ? state_from_esr(esr) : hal::CanBusState::Stopped;
     s.tx_errors = uint8_t(esr >> bxcan::ESR_TEC_SHIFT);
     s.rx_errors = uint8_t(esr >> bxcan::ESR_REC_SHIFT);
-    s.rx_overruns =
-        counters_.fifo_overruns.load(std::memory_order_relaxed) + counters_.ring_drops.load(std::memory_order_relaxed);
+    s.rx_overruns = 0;
+    for (const std::atomic<uint32_t>* c : {&counters_.fifo_overruns, &counters_.ring_drops,
+                                           &counters_.priority_fifo_overruns, &counters_.priority_ring_drops}) {
+      s.rx_overruns += c->load(std::memory_order_relaxed);
+    }
     return s;
   }
 
@@ -297,6 +290,9 @@ class BasicBxCan : public hal::CanBus {
     c.received = counters_.received.load(std::memory_order_relaxed);
     c.fifo_overruns = counters_.fifo_overruns.load(std::memory_order_relaxed);
     c.ring_drops = counters_.ring_drops.load(std::memory_order_relaxed);
+    c.priority_received = counters_.priority_received.load(std::memory_order_relaxed);
+    c.priority_fifo_overruns = counters_.priority_fifo_overruns.load(std::memory_order_relaxed);
+    c.priority_ring_drops = counters_.priority_ring_drops.load(std::memory_order_relaxed);
     c.bus_errors = counters_.bus_errors.load(std::memory_order_relaxed);
     c.error_interrupts = counters_.error_interrupts.load(std::memory_order_relaxed);
     c.last_error_code = counters_.last_error_code.load(std::memory_order_relaxed);
@@ -309,16 +305,73 @@ class BasicBxCan : public hal::CanBus {
  private:
   struct AtomicCounters {
     std::atomic<uint32_t> sent{0}, tx_aborted{0}, tx_full{0}, tx_flushed{0}, received{0}, fifo_overruns{0},
-        ring_drops{0}, bus_errors{0}, error_interrupts{0};
+        ring_drops{0}, priority_received{0}, priority_fifo_overruns{0}, priority_ring_drops{0}, bus_errors{0},
+        error_interrupts{0};
     std::atomic<uint8_t> last_error_code{0};
     void reset() {
-      for (std::atomic<uint32_t>* c : {&sent, &tx_aborted, &tx_full, &tx_flushed, &received, &fifo_overruns,
-                                       &ring_drops, &bus_errors, &error_interrupts}) {
+      for (std::atomic<uint32_t>* c :
+           {&sent, &tx_aborted, &tx_full, &tx_flushed, &received, &fifo_overruns, &ring_drops, &priority_received,
+            &priority_fifo_overruns, &priority_ring_drops, &bus_errors, &error_interrupts}) {
         c->store(0, std::memory_order_relaxed);
       }
       last_error_code.store(0, std::memory_order_relaxed);
     }
   };
+
+  // A receive ring: head written by its RX interrupt, tail by receive(); free-running indices.
+  template <size_t N>
+  struct RxRing {
+    static_assert((N & (N - 1)) == 0, "a power of two");
+    std::atomic<uint32_t> head{0}, tail{0};
+    RxImage slot[N];
+    void clear() {
+      head.store(0, std::memory_order_relaxed);
+      tail.store(0, std::memory_order_relaxed);
+    }
+    bool put(const RxImage& image) {  // the interrupt
+      const uint32_t h = head.load(std::memory_order_relaxed);
+      if (h - tail.load(std::memory_order_acquire) >= N) return false;
+      slot[h & (N - 1)] = image;
+      head.store(h + 1, std::memory_order_release);
+      return true;
+    }
+    bool take(RxImage* image) {  // the thread
+      const uint32_t t = tail.load(std::memory_order_relaxed);
+      if (t == head.load(std::memory_order_acquire)) return false;
+      *image = slot[t & (N - 1)];
+      tail.store(t + 1, std::memory_order_release);
+      return true;
+    }
+  };
+
+  // One receive interrupt: moves up to kRxDrainLimit frames from a hardware FIFO (its RFxR and output
+  // mailbox) into `ring`, stamped with the clock; counts FOVRx and the frames the full ring drops.
+  template <class Rfr, class Mailbox, size_t N>
+  void drain(Rfr& rfr, Mailbox& mailbox, RxRing<N>& ring, std::atomic<uint32_t>& overruns, std::atomic<uint32_t>& drops,
+             std::atomic<uint32_t>& received) {
+    using namespace bxcan;
+    for (unsigned i = 0; i < kRxDrainLimit; ++i) {
+      const uint32_t rf = rfr;
+      const uint32_t flags = rf & (RFR_FULL | RFR_FOVR);
+      if (rf & RFR_FOVR) bump(overruns);
+      if ((rf & RFR_FMP_MASK) == 0) {
+        if (flags != 0) rfr = flags;
+        return;
+      }
+      RxImage image;
+      image.rir = mailbox.RIR;
+      image.rdtr = mailbox.RDTR;
+      image.rdlr = mailbox.RDLR;
+      image.rdhr = mailbox.RDHR;
+      image.timestamp_us = clock_ != nullptr ? clock_->now_us() : 0u;
+      bump(ring.put(image) ? received : drops);
+      rfr = RFR_RFOM | flags;  // release the output mailbox (FULLx/FOVRx cleared with it)
+      uint32_t polls = 0;
+      while ((uint32_t(rfr) & RFR_RFOM) != 0) {
+        if (++polls >= kReleasePolls) return;  // not released yet: the pending interrupt brings us back
+      }
+    }
+  }
 
   // One writer per counter: a load and a store, no read-modify-write instruction needed.
   static void bump(std::atomic<uint32_t>& c) {
@@ -351,7 +404,7 @@ class BasicBxCan : public hal::CanBus {
     regs_->FA1R = uint32_t(regs_->FA1R) & ~ours;
     regs_->FM1R = (uint32_t(regs_->FM1R) & ~ours) | plan.fm1r;
     regs_->FS1R = (uint32_t(regs_->FS1R) & ~ours) | plan.fs1r;
-    regs_->FFA1R = uint32_t(regs_->FFA1R) & ~ours;  // all to FIFO 0
+    regs_->FFA1R = (uint32_t(regs_->FFA1R) & ~ours) | plan.ffa1r;  // priority banks to FIFO 1
     for (unsigned b = 0; b < plan.banks && b < kCan1FilterBanks; ++b) {
       regs_->bank[b].FR1 = plan.fr[b][0];
       regs_->bank[b].FR2 = plan.fr[b][1];
@@ -417,9 +470,9 @@ class BasicBxCan : public hal::CanBus {
   bool started_ = false;  // thread
   FilterPlan plan_;       // thread
 
-  // Receive ring: head written by the RX interrupt, tail by receive(); free-running indices.
-  std::atomic<uint32_t> rx_head_{0}, rx_tail_{0};
-  RxImage rx_[kRxCapacity];
+  RxRing<kRxCapacity> rx_;                   // FIFO 0's frames
+  RxRing<kPriorityRxCapacity> priority_rx_;  // FIFO 1's frames: the priority filters'
+
   // Transmit queue: head written by send(), tail by the pumping context.
   std::atomic<uint32_t> tx_head_{0}, tx_tail_{0};
   TxImage txq_[kTxQueueCapacity];

@@ -118,8 +118,9 @@ constexpr uint32_t kLedRed = 14;     // on: the supervisor is in Fault; blinking
 constexpr uint32_t kLedBlue = 15;    // on: the previous run ended in a fault record or a watchdog reset
 
 // --- Interrupt priorities (0 most urgent; 16 levels) --------------------------------------------------
-// The receive FIFO has three slots, 135 µs of frames at 1 Mbit/s: it is served first. Transmit and
-// errors next; the tick last (it only counts, and a late tick is still counted, not lost).
+// A receive FIFO has three slots, 135 µs of frames at 1 Mbit/s: both (RX0, RX1) are served first, at one
+// level, so neither preempts the other. Transmit and errors next; the tick last (it only counts, and a
+// late tick is still counted, not lost).
 constexpr uint8_t kPriorityCanRx = 1, kPriorityCanTx = 2, kPriorityCanError = 2, kPriorityTick = 3;
 
 // Static storage; the App and the driver are constructed in main(), after the clock tree (function-local
@@ -218,6 +219,7 @@ extern "C" {
 void TIM2_IRQHandler(void) { tick_timer.on_interrupt(); }
 void CAN1_TX_IRQHandler(void) { can1->on_tx_interrupt(); }
 void CAN1_RX0_IRQHandler(void) { can1->on_rx0_interrupt(); }
+void CAN1_RX1_IRQHandler(void) { can1->on_rx1_interrupt(); }
 void CAN1_SCE_IRQHandler(void) { can1->on_error_interrupt(); }
 }
 
@@ -267,6 +269,7 @@ int main() {
     itm_log.write_line(line);
   }
   nvic_enable(Irq::Can1Rx0, kPriorityCanRx);
+  nvic_enable(Irq::Can1Rx1, kPriorityCanRx);  // FIFO 1: the priority filters' (the E-stop)
   nvic_enable(Irq::Can1Tx, kPriorityCanTx);
   nvic_enable(Irq::Can1Sce, kPriorityCanError);
 

@@ -3,8 +3,10 @@
 // (tests/support/fake_bxcan.hpp): start-up and its timeouts, frames bit-exact in the mailboxes,
 // the transmit queue's order and Full, a TX interrupt preempting send(), reception in order with time
 // stamps, ring and FIFO overruns, the acceptance filters decided by the fake from the bank registers
-// (exact, masked, extended, merged when they do not fit), the error states and bus-off recovery.
+// (exact, masked, extended, merged when they do not fit), priority filters on FIFO 1 and their own ring
+// (an E-stop overtakes a flood that fills the other), the error states and bus-off recovery.
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -33,7 +35,105 @@ static_assert(k1M.prescaler != 0 && bit_rate(k1M, kPclk) == 1000000, "1 Mbit/s e
 static_assert(sample_point_permille(k1M) >= 850 && sample_point_permille(k1M) <= 900, "sample point");
 static_assert(std::is_base_of_v<hal::CanBus, BxCan>, "BxCan is a hal::CanBus");
 
-using Can = BasicBxCan<test::FakeBxCanRegisters>;
+// FIFO 1 on top of the fake, which models FIFO 0 only: RF1R (FMP1, FULL1, FOVR1, RFOM1) and FIFO 1's
+// output mailbox answer here as the fake's FIFO 0 does (three messages; RFLM = 0: an overrun
+// overwrites the last); every other access goes to the fake, whose filter banks (FFA1R included) decide
+// which FIFO a frame goes to.
+struct TwoFifoReg {
+  uint32_t storage_;  // unused: the value lives in the fakes
+  TwoFifoReg() = default;
+  TwoFifoReg(const TwoFifoReg&) = delete;
+  TwoFifoReg& operator=(const TwoFifoReg&) = delete;
+  operator uint32_t() const;
+  TwoFifoReg& operator=(uint32_t value);
+};
+using TwoFifoRegisters = BxCanRegisterBlock<TwoFifoReg>;
+static_assert(sizeof(TwoFifoRegisters) == sizeof(BxCanRegisters), "same layout");
+
+class TwoFifoFake {
+ public:
+  FakeBxCan fake;
+  TwoFifoRegisters regs;
+  std::deque<FakeBxCan::RxMessage> fifo1;
+  bool full1 = false, fovr1 = false;
+
+  TwoFifoFake() : previous_(current()) { current() = this; }
+  ~TwoFifoFake() { current() = previous_; }
+  TwoFifoFake(const TwoFifoFake&) = delete;
+  TwoFifoFake& operator=(const TwoFifoFake&) = delete;
+  static TwoFifoFake*& current() {
+    static TwoFifoFake* f = nullptr;
+    return f;
+  }
+
+  /// A frame on the bus: into FIFO 1 when a bank assigned to it accepts it, else as the fake delivers.
+  FakeBxCan::Delivery deliver(const CanFrame& f) {
+    if (fake.accepts(f) != FakeBxCan::Delivery::Fifo1) return fake.deliver(f);
+    FakeBxCan::RxMessage m;
+    m.rir = (f.extended ? (f.id << 3) | 4u : f.id << 21) | (f.rtr ? 2u : 0u);
+    m.rdtr = f.dlc & 0xFu;
+    for (int i = 0; i < 4; ++i) m.rdlr |= uint32_t(f.data[i]) << (8 * i);
+    for (int i = 0; i < 4; ++i) m.rdhr |= uint32_t(f.data[4 + i]) << (8 * i);
+    if (fifo1.size() == 3) {
+      fovr1 = true;
+      if (!(fake.mcr & bxcan::MCR_RFLM)) fifo1.back() = m;
+      return FakeBxCan::Delivery::Overrun;
+    }
+    fifo1.push_back(m);
+    full1 = fifo1.size() == 3;
+    return FakeBxCan::Delivery::Fifo1;
+  }
+  bool rx1_interrupt_pending() const {
+    using namespace bxcan;
+    return ((fake.ier & IER_FMPIE1) && !fifo1.empty()) || ((fake.ier & IER_FFIE1) && full1) ||
+           ((fake.ier & IER_FOVIE1) && fovr1);
+  }
+
+  uint32_t read(const TwoFifoReg* r) {
+    const uint32_t o = offset_of(r);
+    if (o == kRf1r) {
+      ++fake.accesses;
+      return uint32_t(fifo1.size()) | (full1 ? bxcan::RFR_FULL : 0u) | (fovr1 ? bxcan::RFR_FOVR : 0u);
+    }
+    if (o < kFifo1Mailbox || o >= kFifo1Mailbox + 16) return fake.read(o);
+    ++fake.accesses;
+    if (fifo1.empty()) {
+      fake.violations.emplace_back("FIFO 1 mailbox read while FIFO 1 is empty");
+      return 0xDEADBEEFu;
+    }
+    const FakeBxCan::RxMessage& m = fifo1.front();
+    const uint32_t k = o & 0xFu;
+    return k == 0 ? m.rir : k == 4 ? m.rdtr : k == 8 ? m.rdlr : m.rdhr;
+  }
+  void write(const TwoFifoReg* r, uint32_t v) {
+    const uint32_t o = offset_of(r);
+    if (o == kRf1r) {
+      ++fake.accesses;
+      if (v & bxcan::RFR_FULL) full1 = false;
+      if (v & bxcan::RFR_FOVR) fovr1 = false;
+      if ((v & bxcan::RFR_RFOM) && !fifo1.empty()) fifo1.pop_front();  // released at once
+    } else if (o >= kFifo1Mailbox && o < kFifo1Mailbox + 16) {
+      fake.violations.emplace_back("FIFO 1 mailbox written");
+    } else {
+      fake.write(o, v);
+    }
+  }
+
+ private:
+  static constexpr uint32_t kRf1r = 0x010, kFifo1Mailbox = 0x1C0;
+  TwoFifoFake* previous_;
+  uint32_t offset_of(const TwoFifoReg* r) const {
+    return uint32_t(reinterpret_cast<const char*>(r) - reinterpret_cast<const char*>(&regs));
+  }
+};
+
+TwoFifoReg::operator uint32_t() const { return TwoFifoFake::current()->read(this); }
+TwoFifoReg& TwoFifoReg::operator=(uint32_t value) {
+  TwoFifoFake::current()->write(this, value);
+  return *this;
+}
+
+using Can = BasicBxCan<TwoFifoRegisters>;
 
 struct FakeClock final : hal::Clock {
   uint64_t t = 0;
@@ -129,9 +229,10 @@ TEST(BxCanTiming, OtherClocks) {
 // ---- the driver on the fake ----------------------------------------------------------------------------
 
 TEST_GROUP(BxCan) {
-  FakeBxCan fake;
+  TwoFifoFake two;
+  FakeBxCan& fake = two.fake;
   FakeClock clock;
-  Can can{fake.regs, k1M, &clock};
+  Can can{two.regs, k1M, &clock};
 
   void teardown() override {
     std::string all;
@@ -144,6 +245,8 @@ TEST_GROUP(BxCan) {
     for (int i = 0; i < 100; ++i) {
       if (fake.rx0_interrupt_pending()) {
         can.on_rx0_interrupt();
+      } else if (two.rx1_interrupt_pending()) {
+        can.on_rx1_interrupt();
       } else if (fake.tx_interrupt_pending()) {
         can.on_tx_interrupt();
       } else if (fake.error_interrupt_pending()) {
@@ -186,8 +289,10 @@ TEST(BxCan, StartConfiguresTheController) {
   CHECK(fake.mcr & bxcan::MCR_DBF);  // kept from reset
   CHECK_EQUAL(0x001A0002u, fake.btr);
   using namespace bxcan;
-  CHECK_EQUAL(IER_FMPIE0 | IER_FOVIE0 | IER_TMEIE | IER_ERRIE | IER_EWGIE | IER_EPVIE | IER_BOFIE | IER_LECIE,
+  CHECK_EQUAL(IER_FMPIE0 | IER_FOVIE0 | IER_FMPIE1 | IER_FOVIE1 | IER_TMEIE | IER_ERRIE | IER_EWGIE | IER_EPVIE |
+                  IER_BOFIE | IER_LECIE,
               fake.ier);
+  CHECK_EQUAL(0u, fake.ffa1r);  // accept-all: everything to FIFO 0
   CHECK_FALSE(fake.filters_initializing());
   CHECK_EQUAL(14u, fake.can1_banks());  // CAN2SB untouched
   CHECK(can.status().state == CanBusState::ErrorActive);
@@ -216,7 +321,7 @@ TEST(BxCan, StartFailsWhenNormalModeIsNeverReached) {
 }
 
 TEST(BxCan, InvalidTimingIsRefused) {
-  Can bad{fake.regs, can_bit_timing(kPclk, 800000)};
+  Can bad{two.regs, can_bit_timing(kPclk, 800000)};
   CHECK(bad.start() == CanResult::Invalid);
   CHECK_EQUAL(0u, fake.accesses);
 }
@@ -531,6 +636,125 @@ TEST(BxCan, FiltersSetBeforeStartAreKept) {
   const std::vector<uint32_t> ids = accepted_standard_ids();
   CHECK_EQUAL(1u, ids.size());
   CHECK_EQUAL(0x181u, ids[0]);
+}
+
+// ---- priority filters: FIFO 1 and the priority ring ---------------------------------------------------
+
+// The App's filters (firmware/app.cpp): the E-stop a priority filter, the other 7 command identifiers and
+// 6 drives × (EMCY, TPDO1, TPDO2, SDO response, heartbeat) ordinary ones.
+std::vector<CanFilter> app_like_filters() {
+  std::vector<CanFilter> filters{{0x010, 0x7FF, true}};
+  for (uint32_t id : {0x018u, 0x019u, 0x020u, 0x028u, 0x029u, 0x02Au, 0x02Bu}) filters.push_back({id, 0x7FF});
+  for (uint32_t node = 1; node <= 6; ++node) {
+    for (uint32_t base : {0x080u, 0x180u, 0x280u, 0x580u, 0x700u}) filters.push_back({base + node, 0x7FF});
+  }
+  return filters;
+}
+
+TEST(BxCan, APriorityFilterGetsABankOnFifo1AndTheOthersFifo0) {
+  start();
+  const std::vector<CanFilter> filters = app_like_filters();
+  CHECK(can.set_filters(filters.data(), filters.size()) == CanResult::Ok);
+  const FilterPlan& plan = can.filter_plan();
+  CHECK_EQUAL(0u, plan.merges);
+  CHECK_EQUAL(11u, plan.banks);  // 1 for the E-stop alone + 37 exact identifiers, four per bank
+  CHECK_EQUAL(1u, plan.ffa1r);   // bank 0 to FIFO 1, banks 1..10 to FIFO 0
+  CHECK_EQUAL(1u, fake.ffa1r);
+  CHECK(fake.accepts(frame(0x010, 1)) == FakeBxCan::Delivery::Fifo1);
+  for (size_t i = 1; i < filters.size(); ++i) {
+    CHECK_TEXT(fake.accepts(frame(filters[i].id, 1)) == FakeBxCan::Delivery::Fifo0,
+               std::to_string(filters[i].id).c_str());
+  }
+  size_t fifo0 = 0, fifo1 = 0;
+  for (uint32_t id = 0; id <= 0x7FF; ++id) {
+    const FakeBxCan::Delivery d = fake.accepts(frame(id, 0));
+    fifo0 += d == FakeBxCan::Delivery::Fifo0 ? 1 : 0;
+    fifo1 += d == FakeBxCan::Delivery::Fifo1 ? 1 : 0;
+  }
+  CHECK_EQUAL(filters.size() - 1, fifo0);
+  CHECK_EQUAL(1u, fifo1);
+  CHECK(fake.accepts(frame(0x010, 1, true)) == FakeBxCan::Delivery::Rejected);  // extended: not an E-stop
+}
+
+TEST(BxCan, MergesKeepPriorityAndOrdinaryFiltersApart) {
+  start();
+  // One priority exact filter and 27 masked ordinary ones (0x000/0x700, and 26 of the 29 below: three
+  // lie inside it): 1 + 14 banks, one too many, so ordinary ones are merged, never with the priority
+  // one; and the ordinary filter over the priority identifier does not take its frames.
+  std::vector<CanFilter> filters{{0x010, 0x7FF, true}, {0x000, 0x700}};
+  for (uint32_t k = 1; k < 30; ++k) filters.push_back({(0x013 * k * 4 + 0x100) & 0x7FC, 0x7FC});
+  CHECK(can.set_filters(filters.data(), filters.size()) == CanResult::Ok);
+  CHECK(can.filter_plan().merges >= 1);
+  CHECK(can.filter_plan().banks <= 14);
+  CHECK_EQUAL(1u, can.filter_plan().ffa1r);
+  size_t fifo1 = 0;
+  for (uint32_t id = 0; id <= 0x7FF; ++id) fifo1 += fake.accepts(frame(id, 0)) == FakeBxCan::Delivery::Fifo1 ? 1 : 0;
+  CHECK_EQUAL(1u, fifo1);
+  CHECK(fake.accepts(frame(0x010, 0)) == FakeBxCan::Delivery::Fifo1);
+  CHECK(fake.accepts(frame(0x011, 0)) == FakeBxCan::Delivery::Fifo0);  // the ordinary 0x000/0x700
+}
+
+// The threat model's flood: more frames on accepted ordinary identifiers than the ring holds, not
+// received, then one E-stop. The single ring of before dropped it; now it comes first.
+TEST(BxCan, AnEStopOvertakesAFloodThatFillsTheRing) {
+  start();
+  const std::vector<CanFilter> filters = app_like_filters();
+  CHECK(can.set_filters(filters.data(), filters.size()) == CanResult::Ok);
+  const uint32_t flood = Can::kRxCapacity + 21;  // 85: a saturated 1 Mbit/s bus in one 4 ms period
+  for (uint32_t i = 0; i < flood; ++i) {
+    CHECK(two.deliver(frame(i % 2 == 0 ? 0x020 : 0x181, 1, false, false, uint8_t(i))) == FakeBxCan::Delivery::Fifo0);
+    interrupts();  // the hardware FIFO never overruns: the ring does
+  }
+  CHECK(two.deliver(frame(0x010, 0)) == FakeBxCan::Delivery::Fifo1);
+  interrupts();
+  const std::vector<CanFrame> got = received();
+  CHECK_EQUAL(1u + Can::kRxCapacity, got.size());
+  CHECK_EQUAL(0x010u, got[0].id);
+  for (uint32_t i = 0; i < Can::kRxCapacity; ++i) {  // then the oldest ordinary frames, in order
+    CHECK_EQUAL(i % 2 == 0 ? 0x020u : 0x181u, got[1 + i].id);
+    CHECK_EQUAL(int(uint8_t(i)), int(got[1 + i].data[0]));
+  }
+  const Can::Counters c = can.counters();
+  CHECK_EQUAL(Can::kRxCapacity, c.received);
+  CHECK_EQUAL(21u, c.ring_drops);
+  CHECK_EQUAL(0u, c.fifo_overruns);
+  CHECK_EQUAL(1u, c.priority_received);
+  CHECK_EQUAL(0u, c.priority_ring_drops);
+  CHECK_EQUAL(0u, c.priority_fifo_overruns);
+  CHECK_EQUAL(21u, can.status().rx_overruns);
+}
+
+TEST(BxCan, PriorityDropsAreCountedApartAndInTheOverruns) {
+  start();
+  const CanFilter filters[] = {{0x010, 0x7FF, true}, {0x181, 0x7FF}};
+  CHECK(can.set_filters(filters, 2) == CanResult::Ok);
+  CHECK(two.deliver(frame(0x181, 1)) == FakeBxCan::Delivery::Fifo0);
+  const uint32_t estops = Can::kPriorityRxCapacity + 3;
+  for (uint32_t i = 0; i < estops; ++i) {
+    CHECK(two.deliver(frame(0x010, 1, false, false, uint8_t(i))) == FakeBxCan::Delivery::Fifo1);
+    interrupts();
+  }
+  for (uint32_t i = 1; i <= 5; ++i) two.deliver(frame(0x010, 1, false, false, uint8_t(0x80 + i)));  // 3 fit
+  CHECK(two.fovr1);
+  Can::Counters c = can.counters();
+  CHECK_EQUAL(Can::kPriorityRxCapacity, c.priority_received);
+  CHECK_EQUAL(3u, c.priority_ring_drops);
+  CHECK_EQUAL(0u, c.ring_drops);
+  CHECK_EQUAL(3u, can.status().rx_overruns);
+  interrupts();  // FOVR1 seen, the three frames left in FIFO 1 dropped at the full ring
+  CHECK_FALSE(two.fovr1);
+  CHECK(two.fifo1.empty());
+  c = can.counters();
+  CHECK_EQUAL(1u, c.priority_fifo_overruns);
+  CHECK_EQUAL(6u, c.priority_ring_drops);
+  CHECK_EQUAL(7u, can.status().rx_overruns);
+  const std::vector<CanFrame> got = received();
+  CHECK_EQUAL(Can::kPriorityRxCapacity + 1, got.size());
+  for (uint32_t i = 0; i < Can::kPriorityRxCapacity; ++i) {
+    CHECK_EQUAL(0x010u, got[i].id);
+    CHECK_EQUAL(int(i), int(got[i].data[0]));  // the first eight kept, in order
+  }
+  CHECK_EQUAL(0x181u, got.back().id);  // the ordinary frame that came first, after them
 }
 
 TEST(BxCan, ErrorWarningAndErrorPassive) {
