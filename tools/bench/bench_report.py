@@ -18,7 +18,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 STAGES = (("fk", "estimate_pose: FK warm start"), ("jacobian", "pose_rates: Jacobian + LU + solve"),
-          ("reference", "Trajectory::at"), ("mpc", "6 x mpc_command"), ("pi", "6 x PiController::step"),
+          ("reference", "reference (windows; at() under PI)"), ("mpc", "6 x mpc_command"), ("pi", "6 x PiController::step"),
           ("legs", "leg_velocities"), ("master", "DriveMaster"), ("encode", "Telemetry::publish"),
           ("decode", "CommandSession::receive (1 heartbeat)"), ("bus", "simulated CAN (the port's)"))
 SOLVED = 1e-8  # losses below it count as 0 (the CEC convention, as ade_compare.cpp)
