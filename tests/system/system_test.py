@@ -166,10 +166,11 @@ def case_move(rig):
     rig.stop()
 
 
-def moving(rig):
-    """A long move in the background (the platform is moving when this returns)."""
+def moving(rig, speed="0.1"):
+    """A long move in the background (the platform is moving when this returns): 80 mm in x, about 4 s at
+    the default speed."""
     start = len(rig.frames())
-    p = rig.ctl_background("move", "80,0,0,0,0,0", "--speed", "0.1")
+    p = rig.ctl_background("move", "80,0,0,0,0,0", "--speed", speed)
     deadline = time.time() + 10
     while time.time() < deadline:  # a Status frame with state Moving (5) on the recorded bus
         if any(status_state(x) == 5 for x in rig.frames()[start:]):
@@ -276,7 +277,7 @@ def case_killed(rig):
     rig.start()
     killed = rig.ctl_background("record", killed_csv)
     termed = rig.ctl_background("record", termed_csv)
-    mover = moving(rig)
+    mover = moving(rig, speed="0.05")  # about 8 s: still moving 2.5 s after a slow VM saw it start
     time.sleep(2.5)
     kill_us = int(time.time() * 1e6)
     for p in (killed, rig.procs["host"]):
@@ -285,7 +286,9 @@ def case_killed(rig):
     termed.send_signal(signal.SIGTERM)
     check(termed.wait(timeout=10) == 0, "sixdof-ctl record did not exit 0 on SIGTERM")
     # The move's client notices the controller is gone: no Status for its --timeout (1 s), exit 4.
-    check(mover.wait(timeout=10) == 4, "the move did not exit 4 when the controller went silent")
+    code = mover.wait(timeout=10)
+    check(code == 4, f"the move did not exit 4 when the controller went silent (exit {code}, stderr "
+                     f"{mover.stderr.read()[-600:]!r})")
     rig.stop()
     with open(host_log) as f:
         text = f.read()
