@@ -226,7 +226,9 @@ def cycle_part(r, cycle, d):
                      "stage-cycles** (sixdof-bench-cycle's 'stages vs run' line, should be 0): the per-stage figures "
                      "are then not those of the App's own cycle; the whole-cycle figures are.")
     else:
-        lines.append(f"\nInstructions not measured: {cycle.get('ir_unavailable', 'unknown')}.")
+        lines.append("\nThe stages called in isolation give what the App computed in every cycle.")
+    if "ir_unavailable" in cycle:
+        lines.append(f"\nInstructions not measured: {cycle['ir_unavailable']}.")
     r.section("Control cycle on the host (`tools/sixdof bench cycle`: sixdof-bench-cycle)", lines)
 
 
