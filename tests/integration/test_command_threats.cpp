@@ -85,8 +85,9 @@ TEST(CommandThreats, EachStateRefusesWhatItDoesNotAllow) {
   CHECK_TRUE(rig.reach(SupervisorState::EStop, 0.02));
   CHECK_TRUE(rig.mode(ModeCommandCode::Arm).reason == AckReason::WrongState);
   CHECK_TRUE(rig.move(target(0.0), 4).execute.reason == AckReason::WrongState);
-  CHECK_TRUE(rig.mode(ModeCommandCode::SelectMpc).reason == AckReason::None ||
-             state() == SupervisorState::EStop);  // a controller choice may change; it moves nothing
+  // A controller choice may change in EStop (the next move uses it); it moves nothing.
+  CHECK_TRUE(rig.mode(ModeCommandCode::SelectPi).reason == AckReason::None);
+  CHECK_TRUE(rig.app().controller() == ControllerKind::Pi);
   CHECK_TRUE(state() == SupervisorState::EStop);
   CHECK_FALSE(rig.motion_commanded_since(rig.now()));
 }
