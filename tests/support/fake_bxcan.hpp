@@ -8,11 +8,11 @@
 // Modelled: initialization/sleep/normal modes (INAK, SLAK), with switches for a controller that never
 // acknowledges; three transmit mailboxes (TME, RQCP, TXOK, TXRQ, ABRQ, CODE) and a transmit step that
 // completes the requested mailboxes in request order (TXFP = 1) or by identifier (TXFP = 0); receive
-// FIFO 0 (three messages, FMP, FULL, FOVR, RFOM, RFLM); the acceptance filters as RM0090 describes
+// FIFOs 0 and 1 (three messages each, FMP, FULL, FOVR, RFOM, RFLM); the acceptance filters as RM0090 describes
 // them (16-/32-bit scale, mask/list mode, FIFO assignment, activation, FINIT, CAN2SB); ESR (error
 // counters, EWGF/EPVF/BOFF, LEC) with ERRI; bus-off and its recovery (ABOM, or leaving initialization
 // mode), completed when the test says 128 × 11 recessive bits have passed. Time stamps, time-triggered
-// mode, FIFO 1 reading, sleep wake-up and loop-back are not modelled.
+// mode, sleep wake-up and loop-back are not modelled.
 //
 // The tests are single-threaded: an interrupt is the test calling the driver's handler, and
 // `on_access` lets a test run one in the middle of the driver's own register accesses (preemption).
@@ -59,6 +59,11 @@ class FakeBxCan {
   struct RxMessage {
     uint32_t rir = 0, rdtr = 0, rdlr = 0, rdhr = 0;
   };
+  /// A receive FIFO: its three messages and the FULL and FOVR flags of its RFxR.
+  struct RxFifo {
+    std::deque<RxMessage> messages;
+    bool full = false, overrun = false;
+  };
   struct Access {
     uint32_t offset;
     bool write;
@@ -78,9 +83,7 @@ class FakeBxCan {
   bool inak = false, slak = true;
   uint32_t msr_flags = 0;  // ERRI, WKUI, SLAKI
   Mailbox mailbox[3];
-  std::deque<RxMessage> fifo0;
-  bool full0 = false, fovr0 = false;
-  unsigned fifo1_count = 0;
+  RxFifo rx[2];  ///< FIFO 0 and FIFO 1
   uint32_t ier = 0;
   uint32_t btr = 0x01230000u;
   unsigned tec = 0, rec = 0, lec = 0;
@@ -165,22 +168,22 @@ class FakeBxCan {
   /// A frame on the bus: filtered, then stored in its FIFO (or lost to an overrun).
   Delivery deliver(const hal::CanFrame& f) {
     const Delivery d = accepts(f);
-    if (d == Delivery::Fifo1) ++fifo1_count;
-    if (d != Delivery::Fifo0) return d;
+    if (d != Delivery::Fifo0 && d != Delivery::Fifo1) return d;
+    RxFifo& fifo = rx[d == Delivery::Fifo1 ? 1 : 0];
     RxMessage m;
     m.rir = f.extended ? (f.id << 3) | 4u : f.id << 21;
     if (f.rtr) m.rir |= 2u;
     m.rdtr = f.dlc & 0xFu;
     for (int i = 0; i < 4; ++i) m.rdlr |= uint32_t(f.data[i]) << (8 * i);
     for (int i = 0; i < 4; ++i) m.rdhr |= uint32_t(f.data[4 + i]) << (8 * i);
-    if (fifo0.size() == 3) {
-      fovr0 = true;
-      if (!(mcr & 8u)) fifo0.back() = m;  // RFLM = 0: the last message is overwritten
+    if (fifo.messages.size() == 3) {
+      fifo.overrun = true;
+      if (!(mcr & 8u)) fifo.messages.back() = m;  // RFLM = 0: the last message is overwritten
       return Delivery::Overrun;
     }
-    fifo0.push_back(m);
-    if (fifo0.size() == 3) full0 = true;
-    return Delivery::Fifo0;
+    fifo.messages.push_back(m);
+    if (fifo.messages.size() == 3) fifo.full = true;
+    return d;
   }
 
   /// Sets the error counters as the bus would; flags and ERRI follow.
@@ -212,8 +215,11 @@ class FakeBxCan {
     if (ier & (1u << 11)) msr_flags |= 4u;  // LECIE → ERRI
   }
 
-  bool rx0_interrupt_pending() const {
-    return ((ier & 2u) && !fifo0.empty()) || ((ier & 4u) && full0) || ((ier & 8u) && fovr0);
+  /// FIFO `n`'s interrupt (CAN1_RX0 or CAN1_RX1): FMPIEn, FFIEn, FOVIEn at IER bits 1-3 (n = 0), 4-6 (n = 1).
+  bool rx_interrupt_pending(int n) const {
+    const RxFifo& f = rx[n];
+    const uint32_t e = ier >> (3 * n);
+    return ((e & 2u) && !f.messages.empty()) || ((e & 4u) && f.full) || ((e & 8u) && f.overrun);
   }
   bool tx_interrupt_pending() const {
     if (!(ier & 1u)) return false;
@@ -317,8 +323,10 @@ class FakeBxCan {
     if (o == 0x000) return mcr;
     if (o == 0x004) return (inak ? 1u : 0u) | (slak ? 2u : 0u) | msr_flags | (1u << 11);
     if (o == 0x008) return tsr();
-    if (o == 0x00C) return uint32_t(fifo0.size()) | (full0 ? 8u : 0u) | (fovr0 ? 16u : 0u);
-    if (o == 0x010) return fifo1_count > 3 ? 3u : fifo1_count;
+    if (o == 0x00C || o == 0x010) {  // RF0R, RF1R
+      const RxFifo& f = rx[(o - 0x00C) / 4];
+      return uint32_t(f.messages.size()) | (f.full ? 8u : 0u) | (f.overrun ? 16u : 0u);
+    }
     if (o == 0x014) return ier;
     if (o == 0x018) return esr_flags() | (lec << 4) | ((tec > 255 ? 255 : tec) << 16) | ((rec > 255 ? 255 : rec) << 24);
     if (o == 0x01C) return btr;
@@ -327,12 +335,13 @@ class FakeBxCan {
       const uint32_t r = o & 0xFu;
       return r == 0 ? (m.tir & ~1u) | (m.pending ? 1u : 0u) : r == 4 ? m.tdtr : r == 8 ? m.tdlr : m.tdhr;
     }
-    if (o >= 0x1B0 && o < 0x1C0) {
-      if (fifo0.empty()) {
-        violation("FIFO 0 mailbox read while FIFO 0 is empty");
+    if (o >= 0x1B0 && o < 0x1D0) {  // the output mailboxes of FIFO 0 and FIFO 1
+      const unsigned n = (o - 0x1B0) / 16;
+      if (rx[n].messages.empty()) {
+        violation("FIFO " + std::to_string(n) + " mailbox read while FIFO " + std::to_string(n) + " is empty");
         return 0xDEADBEEFu;
       }
-      const RxMessage& m = fifo0.front();
+      const RxMessage& m = rx[n].messages.front();
       const uint32_t r = o & 0xFu;
       return r == 0 ? m.rir : r == 4 ? m.rdtr : r == 8 ? m.rdlr : m.rdhr;
     }
@@ -379,10 +388,12 @@ class FakeBxCan {
           mb.txok = false;
         }
       }
-    } else if (o == 0x00C) {
-      if (v & 8u) full0 = false;
-      if (v & 16u) fovr0 = false;
-      if ((v & 32u) && !fifo0.empty()) fifo0.pop_front();  // RFOM: released at once (FULL stays until cleared)
+    } else if (o == 0x00C || o == 0x010) {  // RF0R, RF1R
+      RxFifo& f = rx[(o - 0x00C) / 4];
+      if (v & 8u) f.full = false;
+      if (v & 16u) f.overrun = false;
+      if ((v & 32u) && !f.messages.empty())
+        f.messages.pop_front();  // RFOM: released at once (FULL stays until cleared)
     } else if (o == 0x014) {
       ier = v;
     } else if (o == 0x018) {

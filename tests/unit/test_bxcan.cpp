@@ -6,7 +6,6 @@
 // (exact, masked, extended, merged when they do not fit), priority filters on FIFO 1 and their own ring
 // (an E-stop overtakes a flood that fills the other), the error states and bus-off recovery.
 #include <cstdint>
-#include <deque>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -35,105 +34,7 @@ static_assert(k1M.prescaler != 0 && bit_rate(k1M, kPclk) == 1000000, "1 Mbit/s e
 static_assert(sample_point_permille(k1M) >= 850 && sample_point_permille(k1M) <= 900, "sample point");
 static_assert(std::is_base_of_v<hal::CanBus, BxCan>, "BxCan is a hal::CanBus");
 
-// FIFO 1 on top of the fake, which models FIFO 0 only: RF1R (FMP1, FULL1, FOVR1, RFOM1) and FIFO 1's
-// output mailbox answer here as the fake's FIFO 0 does (three messages; RFLM = 0: an overrun
-// overwrites the last); every other access goes to the fake, whose filter banks (FFA1R included) decide
-// which FIFO a frame goes to.
-struct TwoFifoReg {
-  uint32_t storage_;  // unused: the value lives in the fakes
-  TwoFifoReg() = default;
-  TwoFifoReg(const TwoFifoReg&) = delete;
-  TwoFifoReg& operator=(const TwoFifoReg&) = delete;
-  operator uint32_t() const;
-  TwoFifoReg& operator=(uint32_t value);
-};
-using TwoFifoRegisters = BxCanRegisterBlock<TwoFifoReg>;
-static_assert(sizeof(TwoFifoRegisters) == sizeof(BxCanRegisters), "same layout");
-
-class TwoFifoFake {
- public:
-  FakeBxCan fake;
-  TwoFifoRegisters regs;
-  std::deque<FakeBxCan::RxMessage> fifo1;
-  bool full1 = false, fovr1 = false;
-
-  TwoFifoFake() : previous_(current()) { current() = this; }
-  ~TwoFifoFake() { current() = previous_; }
-  TwoFifoFake(const TwoFifoFake&) = delete;
-  TwoFifoFake& operator=(const TwoFifoFake&) = delete;
-  static TwoFifoFake*& current() {
-    static TwoFifoFake* f = nullptr;
-    return f;
-  }
-
-  /// A frame on the bus: into FIFO 1 when a bank assigned to it accepts it, else as the fake delivers.
-  FakeBxCan::Delivery deliver(const CanFrame& f) {
-    if (fake.accepts(f) != FakeBxCan::Delivery::Fifo1) return fake.deliver(f);
-    FakeBxCan::RxMessage m;
-    m.rir = (f.extended ? (f.id << 3) | 4u : f.id << 21) | (f.rtr ? 2u : 0u);
-    m.rdtr = f.dlc & 0xFu;
-    for (int i = 0; i < 4; ++i) m.rdlr |= uint32_t(f.data[i]) << (8 * i);
-    for (int i = 0; i < 4; ++i) m.rdhr |= uint32_t(f.data[4 + i]) << (8 * i);
-    if (fifo1.size() == 3) {
-      fovr1 = true;
-      if (!(fake.mcr & bxcan::MCR_RFLM)) fifo1.back() = m;
-      return FakeBxCan::Delivery::Overrun;
-    }
-    fifo1.push_back(m);
-    full1 = fifo1.size() == 3;
-    return FakeBxCan::Delivery::Fifo1;
-  }
-  bool rx1_interrupt_pending() const {
-    using namespace bxcan;
-    return ((fake.ier & IER_FMPIE1) && !fifo1.empty()) || ((fake.ier & IER_FFIE1) && full1) ||
-           ((fake.ier & IER_FOVIE1) && fovr1);
-  }
-
-  uint32_t read(const TwoFifoReg* r) {
-    const uint32_t o = offset_of(r);
-    if (o == kRf1r) {
-      ++fake.accesses;
-      return uint32_t(fifo1.size()) | (full1 ? bxcan::RFR_FULL : 0u) | (fovr1 ? bxcan::RFR_FOVR : 0u);
-    }
-    if (o < kFifo1Mailbox || o >= kFifo1Mailbox + 16) return fake.read(o);
-    ++fake.accesses;
-    if (fifo1.empty()) {
-      fake.violations.emplace_back("FIFO 1 mailbox read while FIFO 1 is empty");
-      return 0xDEADBEEFu;
-    }
-    const FakeBxCan::RxMessage& m = fifo1.front();
-    const uint32_t k = o & 0xFu;
-    return k == 0 ? m.rir : k == 4 ? m.rdtr : k == 8 ? m.rdlr : m.rdhr;
-  }
-  void write(const TwoFifoReg* r, uint32_t v) {
-    const uint32_t o = offset_of(r);
-    if (o == kRf1r) {
-      ++fake.accesses;
-      if (v & bxcan::RFR_FULL) full1 = false;
-      if (v & bxcan::RFR_FOVR) fovr1 = false;
-      if ((v & bxcan::RFR_RFOM) && !fifo1.empty()) fifo1.pop_front();  // released at once
-    } else if (o >= kFifo1Mailbox && o < kFifo1Mailbox + 16) {
-      fake.violations.emplace_back("FIFO 1 mailbox written");
-    } else {
-      fake.write(o, v);
-    }
-  }
-
- private:
-  static constexpr uint32_t kRf1r = 0x010, kFifo1Mailbox = 0x1C0;
-  TwoFifoFake* previous_;
-  uint32_t offset_of(const TwoFifoReg* r) const {
-    return uint32_t(reinterpret_cast<const char*>(r) - reinterpret_cast<const char*>(&regs));
-  }
-};
-
-TwoFifoReg::operator uint32_t() const { return TwoFifoFake::current()->read(this); }
-TwoFifoReg& TwoFifoReg::operator=(uint32_t value) {
-  TwoFifoFake::current()->write(this, value);
-  return *this;
-}
-
-using Can = BasicBxCan<TwoFifoRegisters>;
+using Can = BasicBxCan<test::FakeBxCanRegisters>;
 
 struct FakeClock final : hal::Clock {
   uint64_t t = 0;
@@ -229,10 +130,9 @@ TEST(BxCanTiming, OtherClocks) {
 // ---- the driver on the fake ----------------------------------------------------------------------------
 
 TEST_GROUP(BxCan) {
-  TwoFifoFake two;
-  FakeBxCan& fake = two.fake;
+  FakeBxCan fake;
   FakeClock clock;
-  Can can{two.regs, k1M, &clock};
+  Can can{fake.regs, k1M, &clock};
 
   void teardown() override {
     std::string all;
@@ -243,9 +143,9 @@ TEST_GROUP(BxCan) {
   // Runs the handlers of whatever interrupt the fake has pending, as the NVIC would.
   void interrupts() {
     for (int i = 0; i < 100; ++i) {
-      if (fake.rx0_interrupt_pending()) {
+      if (fake.rx_interrupt_pending(0)) {
         can.on_rx0_interrupt();
-      } else if (two.rx1_interrupt_pending()) {
+      } else if (fake.rx_interrupt_pending(1)) {
         can.on_rx1_interrupt();
       } else if (fake.tx_interrupt_pending()) {
         can.on_tx_interrupt();
@@ -321,7 +221,7 @@ TEST(BxCan, StartFailsWhenNormalModeIsNeverReached) {
 }
 
 TEST(BxCan, InvalidTimingIsRefused) {
-  Can bad{two.regs, can_bit_timing(kPclk, 800000)};
+  Can bad{fake.regs, can_bit_timing(kPclk, 800000)};
   CHECK(bad.start() == CanResult::Invalid);
   CHECK_EQUAL(0u, fake.accesses);
 }
@@ -456,7 +356,7 @@ TEST(BxCan, ReceptionInOrderWithTimestamps) {
   CHECK(fake.deliver(c) == FakeBxCan::Delivery::Fifo0);
   clock.t = 2600;
   interrupts();
-  CHECK(fake.fifo0.empty());
+  CHECK(fake.rx[0].messages.empty());
   const std::vector<CanFrame> got = received();
   CHECK_EQUAL(3u, got.size());
   check_same(a, got[0]);
@@ -496,10 +396,10 @@ TEST(BxCan, RingOverflowIsCountedAsOverruns) {
 TEST(BxCan, FifoOverrunIsCounted) {
   start();
   for (uint32_t i = 1; i <= 5; ++i) fake.deliver(frame(i, 1));  // no interrupt taken: 3 fit
-  CHECK(fake.fovr0);
+  CHECK(fake.rx[0].overrun);
   interrupts();
-  CHECK_FALSE(fake.fovr0);
-  CHECK_FALSE(fake.full0);
+  CHECK_FALSE(fake.rx[0].overrun);
+  CHECK_FALSE(fake.rx[0].full);
   CHECK_EQUAL(1u, can.status().rx_overruns);  // FOVR0 is one flag for both lost frames
   const std::vector<CanFrame> got = received();
   CHECK_EQUAL(3u, got.size());
@@ -702,10 +602,10 @@ TEST(BxCan, AnEStopOvertakesAFloodThatFillsTheRing) {
   CHECK(can.set_filters(filters.data(), filters.size()) == CanResult::Ok);
   const uint32_t flood = Can::kRxCapacity + 21;  // 85: a saturated 1 Mbit/s bus in one 4 ms period
   for (uint32_t i = 0; i < flood; ++i) {
-    CHECK(two.deliver(frame(i % 2 == 0 ? 0x020 : 0x181, 1, false, false, uint8_t(i))) == FakeBxCan::Delivery::Fifo0);
+    CHECK(fake.deliver(frame(i % 2 == 0 ? 0x020 : 0x181, 1, false, false, uint8_t(i))) == FakeBxCan::Delivery::Fifo0);
     interrupts();  // the hardware FIFO never overruns: the ring does
   }
-  CHECK(two.deliver(frame(0x010, 0)) == FakeBxCan::Delivery::Fifo1);
+  CHECK(fake.deliver(frame(0x010, 0)) == FakeBxCan::Delivery::Fifo1);
   interrupts();
   const std::vector<CanFrame> got = received();
   CHECK_EQUAL(1u + Can::kRxCapacity, got.size());
@@ -728,22 +628,22 @@ TEST(BxCan, PriorityDropsAreCountedApartAndInTheOverruns) {
   start();
   const CanFilter filters[] = {{0x010, 0x7FF, true}, {0x181, 0x7FF}};
   CHECK(can.set_filters(filters, 2) == CanResult::Ok);
-  CHECK(two.deliver(frame(0x181, 1)) == FakeBxCan::Delivery::Fifo0);
+  CHECK(fake.deliver(frame(0x181, 1)) == FakeBxCan::Delivery::Fifo0);
   const uint32_t estops = Can::kPriorityRxCapacity + 3;
   for (uint32_t i = 0; i < estops; ++i) {
-    CHECK(two.deliver(frame(0x010, 1, false, false, uint8_t(i))) == FakeBxCan::Delivery::Fifo1);
+    CHECK(fake.deliver(frame(0x010, 1, false, false, uint8_t(i))) == FakeBxCan::Delivery::Fifo1);
     interrupts();
   }
-  for (uint32_t i = 1; i <= 5; ++i) two.deliver(frame(0x010, 1, false, false, uint8_t(0x80 + i)));  // 3 fit
-  CHECK(two.fovr1);
+  for (uint32_t i = 1; i <= 5; ++i) fake.deliver(frame(0x010, 1, false, false, uint8_t(0x80 + i)));  // 3 fit
+  CHECK(fake.rx[1].overrun);
   Can::Counters c = can.counters();
   CHECK_EQUAL(Can::kPriorityRxCapacity, c.priority_received);
   CHECK_EQUAL(3u, c.priority_ring_drops);
   CHECK_EQUAL(0u, c.ring_drops);
   CHECK_EQUAL(3u, can.status().rx_overruns);
   interrupts();  // FOVR1 seen, the three frames left in FIFO 1 dropped at the full ring
-  CHECK_FALSE(two.fovr1);
-  CHECK(two.fifo1.empty());
+  CHECK_FALSE(fake.rx[1].overrun);
+  CHECK(fake.rx[1].messages.empty());
   c = can.counters();
   CHECK_EQUAL(1u, c.priority_fifo_overruns);
   CHECK_EQUAL(6u, c.priority_ring_drops);
