@@ -112,10 +112,12 @@ def case_boot(rig):
     tail = [t for t in syncs if t >= syncs[-1] - 1000000]
     gaps = [b - a for a, b in zip(tail, tail[1:])]
     if IN_VM:  # a stalled VM skips periods: those gaps are the host's late periods, the rest the timer's
-        late = [g for g in gaps if g > 1.5 * TS_US]
+        late = [i for i, g in enumerate(gaps) if g > 1.5 * TS_US]
         late_counted = rig.host_stats()["late_periods"]
         check(len(late) <= late_counted, f"{len(late)} SYNC gaps over 1.5 ts, the host counted {late_counted}")
-        gaps = [g for g in gaps if g <= 1.5 * TS_US]
+        # The timer keeps absolute deadlines, so the gap after a late one is short by as much: both go.
+        gone = set(late) | {i + 1 for i in late}
+        gaps = [g for i, g in enumerate(gaps) if i not in gone]
     mean = sum(gaps) / len(gaps)
     print(f"SYNC: {len(syncs)} frames, mean period over the last second {mean:.1f} us (ts {TS_US} us)")
     check(abs(mean - TS_US) <= 0.01 * TS_US, f"SYNC period mean {mean:.1f} us is not within 1 % of {TS_US} us")
