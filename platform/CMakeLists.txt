@@ -3,7 +3,8 @@
 add_library(sixdof_platform STATIC
   src/instantiations.cpp
   src/gain_table.cpp
-  src/trajectory.cpp)
+  src/trajectory.cpp
+  src/retarget_profile.cpp)
 target_include_directories(sixdof_platform PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(sixdof_platform PUBLIC Eigen3::Eigen)
 # The core never allocates: any Eigen heap use in it is a hard error at run time.

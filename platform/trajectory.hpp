@@ -4,6 +4,10 @@
 // to last exactly T (same acceleration/jerk limits, lower peak velocity), so each
 // axis stays within its own limits.
 //
+// A plan can also start from a moving state (plan_from: re-targeting a move in motion): every axis a
+// jerk-limited RetargetProfile from its position, velocity and acceleration to the target at rest, all
+// ending together (platform/retarget_profile.hpp).
+//
 // The planner also provides the MPC reference window Yr(k..k+N) of DESIGN §5.
 // No heap, no exceptions. Explicitly instantiated for float and double in
 // platform/src/trajectory.cpp.
@@ -12,6 +16,7 @@
 #include <array>
 
 #include "platform/axis_profile.hpp"
+#include "platform/retarget_profile.hpp"
 #include "platform/types.hpp"
 
 namespace sixdof {
@@ -34,12 +39,25 @@ class Trajectory {
   PlanError plan(const Vector6<S>& start, const Vector6<S>& target, const std::array<AxisLimits<S>, kAxes>& limits,
                  ProfileShape shape);
 
+  /// Re-targeting in motion: from `state` (every axis's position, velocity and acceleration, e.g. at(t) of
+  /// the plan being followed) to `target` at rest, jerk-limited under the limits, all axes ending together
+  /// (plan_retarget). On error nothing changes except error_axis().
+  PlanError plan_from(const TrajectorySample<S>& state, const Vector6<S>& target,
+                      const std::array<AxisLimits<S>, kAxes>& limits);
+
   S duration() const { return T_; }
 
   /// All axes at time t (same conventions as AxisProfile::at).
   TrajectorySample<S> at(S t) const;
+  /// Axis i (0 <= i < kAxes, not checked) at time t.
+  AxisSample<S> axis_at(int i, S t) const {
+    const auto k = static_cast<unsigned>(i);
+    return from_state_ ? from_[k].at(t) : axes_[k].at(t);
+  }
+  /// The plan started from a moving state (plan_from); then axis() is not used.
+  bool from_state() const { return from_state_; }
 
-  /// Profile of axis i, 0 <= i < kAxes (precondition, not checked).
+  /// Rest-to-rest profile of axis i, 0 <= i < kAxes (precondition, not checked), of a plan().
   const AxisProfile<S>& axis(int i) const { return axes_[static_cast<unsigned>(i)]; }
 
   /// Axis that made the last plan() fail, -1 if it succeeded (or none was made).
@@ -54,6 +72,8 @@ class Trajectory {
 
  private:
   std::array<AxisProfile<S>, kAxes> axes_{};
+  std::array<RetargetProfile<S>, kAxes> from_{};
+  bool from_state_ = false;
   S T_ = S(0);
   int error_axis_ = -1;
 };
@@ -83,7 +103,26 @@ PlanError Trajectory<S>::plan(const Vector6<S>& start, const Vector6<S>& target,
     }
   }
   axes_ = next;
+  from_state_ = false;
   T_ = T;
+  error_axis_ = -1;
+  return PlanError::None;
+}
+
+template <class S>
+PlanError Trajectory<S>::plan_from(const TrajectorySample<S>& state, const Vector6<S>& target,
+                                   const std::array<AxisLimits<S>, kAxes>& limits) {
+  std::array<AxisSample<S>, kAxes> from{};
+  for (int i = 0; i < kAxes; ++i)
+    from[static_cast<unsigned>(i)] = AxisSample<S>{state.position(i), state.velocity(i), state.acceleration(i)};
+  int axis = -1;
+  const PlanError e = plan_retarget(from, target, limits, from_, &axis);
+  if (e != PlanError::None) {
+    error_axis_ = axis;
+    return e;
+  }
+  from_state_ = true;
+  T_ = from_[0].duration();
   error_axis_ = -1;
   return PlanError::None;
 }
@@ -92,7 +131,7 @@ template <class S>
 TrajectorySample<S> Trajectory<S>::at(S t) const {
   TrajectorySample<S> out;
   for (int i = 0; i < kAxes; ++i) {
-    const AxisSample<S> a = axes_[static_cast<unsigned>(i)].at(t);
+    const AxisSample<S> a = axis_at(i, t);
     out.position(i) = a.position;
     out.velocity(i) = a.velocity;
     out.acceleration(i) = a.acceleration;
@@ -103,9 +142,8 @@ TrajectorySample<S> Trajectory<S>::at(S t) const {
 template <class S>
 bool Trajectory<S>::reference_window(int axis_index, S t0, S ts, int horizon, S* out) const {
   if (axis_index < 0 || axis_index >= kAxes || horizon < 0 || out == nullptr) return false;
-  const AxisProfile<S>& p = axes_[static_cast<unsigned>(axis_index)];
   for (int i = 0; i <= horizon; ++i) {
-    const AxisSample<S> a = p.at(t0 + S(i) * ts);
+    const AxisSample<S> a = axis_at(axis_index, t0 + S(i) * ts);
     const ptrdiff_t k = 2 * ptrdiff_t(i);
     out[k] = a.position;
     out[k + 1] = a.velocity;

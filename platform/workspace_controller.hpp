@@ -5,7 +5,8 @@
 //   2. pose rates from the leg velocities through the inverse Jacobian (the FK's last Newton step's
 //      factors when it took one: the prediction leaves that step micrometres from the answer)
 //   3. the reference: the planned trajectory at the controller's time (under MPC the reference windows,
-//      kept from period to period: one new sample per axis and period)
+//      kept from period to period: one new sample per axis and period), planned in the operator's
+//      coordinates and mapped to the platform's (platform/operator_frames.hpp) when frames are set
 //   4. per axis: MPC on the reference window (u = Kx·X + Kr·Yr) or PI, then the
 //      velocity law (eq. 15) with limits
 //   5. platform velocity (linear, Euler rates) → leg velocities through the Jacobian,
@@ -20,6 +21,7 @@
 #include "platform/forward_kinematics.hpp"
 #include "platform/mpc.hpp"
 #include "platform/mpr_seed.hpp"
+#include "platform/operator_frames.hpp"
 #include "platform/pi_controller.hpp"
 #include "platform/trajectory.hpp"
 
@@ -172,9 +174,14 @@ class ReferenceWindows {
   /// Forgets the windows (a new plan).
   void invalidate() { valid_ = false; }
 
-  void update(const Trajectory<S>& trajectory, S t, S ts, const MpcGainRow<S> (&rows)[kAxes]) {
+  /// `frames` (null or identity: none): the trajectory is the operator's, each sample is mapped to the
+  /// platform's pose and rates (OperatorFrames::to_platform), one mapping per distinct horizon.
+  void update(const Trajectory<S>& trajectory, const OperatorFrames<S>* frames, S t, S ts,
+              const MpcGainRow<S> (&rows)[kAxes]) {
     using std::abs;
     const bool next = valid_ && ts == ts_ && abs(t - (t_ + ts)) <= kSameTime * ts;
+    const OperatorFrames<S>* mapped = frames != nullptr && !frames->identity() ? frames : nullptr;
+    Sample cache;
     for (int i = 0; i < kAxes; ++i) {
       const int n = rows[i].horizon;
       const int length = 2 * (n + 1);
@@ -182,13 +189,21 @@ class ReferenceWindows {
       if (next && n == horizon_[i]) {
         // The window starts one sample later; its new last sample goes in twice (see Ring).
         r.head = r.head + 2 == length ? 0 : r.head + 2;
-        const AxisSample<S> a = trajectory.axis(i).at(t + S(n) * ts);
+        const AxisSample<S> a = sample(trajectory, mapped, i, t + S(n) * ts, &cache);
         const int p = r.head + length - 2;
         const int mirror = p >= length ? p - length : p + length;
         r.buf[p] = r.buf[mirror] = a.position;
         r.buf[p + 1] = r.buf[mirror + 1] = a.velocity;
       } else {
-        trajectory.reference_window(i, t, ts, n, r.buf);
+        if (mapped == nullptr) {
+          trajectory.reference_window(i, t, ts, n, r.buf);
+        } else {
+          for (int k = 0; k <= n; ++k) {
+            const AxisSample<S> a = sample(trajectory, mapped, i, t + S(k) * ts, &cache);
+            r.buf[2 * k] = a.position;
+            r.buf[2 * k + 1] = a.velocity;
+          }
+        }
         for (int k = 0; k < length; ++k) r.buf[length + k] = r.buf[k];
         r.head = 0;
         horizon_[i] = n;
@@ -208,6 +223,24 @@ class ReferenceWindows {
     S buf[2 * kMpcMaxReference] = {};
     int head = 0;
   };
+  /// The last mapped sample (all six axes at one time), reused by the axes that ask for the same time.
+  struct Sample {
+    S t = S(0);
+    bool valid = false;
+    Vector6<S> position, velocity;
+  };
+  static AxisSample<S> sample(const Trajectory<S>& trajectory, const OperatorFrames<S>* mapped, int i, S t,
+                              Sample* cache) {
+    if (mapped == nullptr) return trajectory.axis_at(i, t);
+    if (!cache->valid || cache->t != t) {
+      const TrajectorySample<S> s = trajectory.at(t);
+      mapped->to_platform(s.position, s.velocity, &cache->position, &cache->velocity);
+      cache->t = t;
+      cache->valid = true;
+    }
+    return AxisSample<S>{cache->position(i), cache->velocity(i), S(0)};
+  }
+
   Ring ring_[kAxes];
   int horizon_[kAxes] = {};
   S t_ = S(0), ts_ = S(0);
@@ -242,6 +275,14 @@ class WorkspaceController {
     held_ = 0;
     for (PiController<S>& p : pi_) p.reset();
     hold(pose);
+  }
+
+  /// The operator's frames the trajectories are expressed in (platform/operator_frames.hpp): every reference
+  /// sample is mapped to the platform pose and rates the axes track. Null or identity: the trajectories are
+  /// the platform frame's. The frames must outlive the controller's use of them.
+  void set_frames(const OperatorFrames<S>* frames) {
+    frames_ = frames;
+    windows_.invalidate();
   }
 
   /// Follows `trajectory` from time `start` (s, the clock of step()).
@@ -292,7 +333,7 @@ class WorkspaceController {
     const S t = now - start_;
     const bool mpc = c.kind == ControllerKind::Mpc;
     if (mpc) {
-      windows_.update(trajectory_, t, c.ts, c.mpc);
+      windows_.update(trajectory_, frames_, t, c.ts, c.mpc);
       for (int i = 0; i < kAxes; ++i) {
         r.reference(i) = windows_.window(i)[0];
         r.reference_rate(i) = windows_.window(i)[1];
@@ -302,6 +343,8 @@ class WorkspaceController {
       const TrajectorySample<S> ref = trajectory_.at(t);
       r.reference = ref.position;
       r.reference_rate = ref.velocity;
+      if (frames_ != nullptr && !frames_->identity())
+        frames_->to_platform(ref.position, ref.velocity, &r.reference, &r.reference_rate);
     }
     // 4. Per axis: held still on target, or MPC on the reference window, or PI; the velocity law with
     // the limits.
@@ -386,6 +429,7 @@ class WorkspaceController {
 
   const Geometry<S>* geometry_ = nullptr;
   const MprSeed<S>* seed_ = nullptr;
+  const OperatorFrames<S>* frames_ = nullptr;
   Vector6<S> pose_ = Vector6<S>::Zero();
   Vector6<S> pose_rate_ = Vector6<S>::Zero();  ///< the last estimate, for the next period's FK guess
   Vector6<S> last_command_ = Vector6<S>::Zero();

@@ -15,6 +15,14 @@ sixdof_add_cpputest(unit_trajectory LABEL unit
   SOURCES unit/test_trajectory.cpp
   LIBS sixdof_platform)
 
+sixdof_add_cpputest(unit_retarget_profile LABEL unit
+  SOURCES unit/test_retarget_profile.cpp
+  LIBS sixdof_platform)
+
+sixdof_add_cpputest(unit_operator_frames LABEL unit
+  SOURCES unit/test_operator_frames.cpp
+  LIBS sixdof_platform)
+
 # sixdof_firmware: for the default platform, read from the firmware configuration.
 sixdof_add_cpputest(unit_kinematics LABEL unit
   SOURCES

@@ -18,3 +18,10 @@ target_compile_definitions(sixdof-mps2-an386 PRIVATE EIGEN_NO_MALLOC)
 # would change its constants).
 sixdof_warnings(sixdof-mps2-an386)
 sixdof_board_image(sixdof-mps2-an386)
+
+# Cortex-M4 instructions of the re-target planner (retarget_bench.cpp): 64 six-axis plan_retarget updates.
+add_executable(sixdof-mps2-retarget-bench retarget_bench.cpp)
+target_link_libraries(sixdof-mps2-retarget-bench PRIVATE sixdof_platform)
+target_compile_definitions(sixdof-mps2-retarget-bench PRIVATE EIGEN_NO_MALLOC)
+sixdof_core_warnings(sixdof-mps2-retarget-bench)
+sixdof_board_image(sixdof-mps2-retarget-bench)

@@ -21,3 +21,8 @@ sixdof_warnings(sixdof-bench-cycle)
 add_executable(sixdof-bench-bare-loop bare_loop.cpp)
 target_link_libraries(sixdof-bench-bare-loop PRIVATE sixdof_linux CLI11::CLI11)
 sixdof_warnings(sixdof-bench-bare-loop)
+
+# The state-to-rest re-target planner (platform/retarget_profile.hpp): ns per six-axis update, float and double.
+add_executable(sixdof-bench-retarget retarget_bench.cpp)
+target_link_libraries(sixdof-bench-retarget PRIVATE sixdof_platform)
+sixdof_warnings(sixdof-bench-retarget)

@@ -463,7 +463,7 @@ class Parts {
         const Record& r = rec(k);
         if (k != last + 1) windows_ = r.windows;
         last = k;
-        windows_.update(trajectory(r), r.motion_t, settings_.ts, settings_.mpc);
+        windows_.update(trajectory(r), nullptr, r.motion_t, settings_.ts, settings_.mpc);
         return windows_.window(0)[0];
       });
       part(m, "mpc", ph, idx, [&](size_t k) {
@@ -565,7 +565,7 @@ class Parts {
         const Trajectory<float>& traj = trajectory(r);
         if (r.phase == Phase::Mpc) {
           ReferenceWindows<float> w = r.windows;
-          w.update(traj, r.motion_t, settings_.ts, settings_.mpc);
+          w.update(traj, nullptr, r.motion_t, settings_.ts, settings_.mpc);
           bool same_reference = true, same = true;
           for (int i = 0; i < kAxes; ++i) {
             const int length = 2 * (settings_.mpc[i].horizon + 1);
