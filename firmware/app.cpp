@@ -20,7 +20,7 @@ constexpr int kMaxFramesPerPoll = 256;
 /// Bus-off recovery (or rejoining a stopped bus) is started at most this often; the master's fault
 /// stays latched until reset.
 constexpr uint64_t kRecoverEveryUs = 100000;
-/// Acceptance filters for the supervisor's messages (8 today) and the drive master's.
+/// Acceptance filters for the supervisor's messages (14 today) and the drive master's.
 constexpr size_t kCommandFilters = 16;
 
 AckReason refusal_reason(Refusal r) { return r == Refusal::None ? AckReason::None : AckReason::WrongState; }

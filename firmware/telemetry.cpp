@@ -78,7 +78,7 @@ FaultCode fault_code(const Supervisor& s, const DriveMaster& m) {
 }
 
 void Telemetry::put(protocol::Result encoded, const hal::CanFrame& f) {
-  // Not encoded: a value outside the wire range (a pose beyond ±1 m, ±1.3 rad).
+  // Not encoded: a value outside the wire range (a pose beyond ±4 m, ±3.2 rad).
   if (encoded != protocol::Result::Ok || bus_.send(f) != hal::CanResult::Ok) ++errors_;
 }
 
@@ -97,10 +97,12 @@ void Telemetry::publish(uint64_t now, uint32_t cycle, const protocol::Status& st
   const uint8_t tag = uint8_t(cycle);
   const Vector6<float>& p = pose;
   const Vector6<float>& r = reference;
-  put(protocol::encode(protocol::PoseActualPosition{p(0), p(1), p(2), tag}, &f), f);
-  put(protocol::encode(protocol::PoseActualOrientation{p(3), p(4), p(5), tag}, &f), f);
-  put(protocol::encode(protocol::PoseReferencePosition{r(0), r(1), r(2), tag}, &f), f);
-  put(protocol::encode(protocol::PoseReferenceOrientation{r(3), r(4), r(5), tag}, &f), f);
+  put(protocol::encode(protocol::PoseActualXY{p(0), p(1), tag}, &f), f);
+  put(protocol::encode(protocol::PoseActualZRoll{p(2), p(3), tag}, &f), f);
+  put(protocol::encode(protocol::PoseActualPitchYaw{p(4), p(5), tag}, &f), f);
+  put(protocol::encode(protocol::PoseReferenceXY{r(0), r(1), tag}, &f), f);
+  put(protocol::encode(protocol::PoseReferenceZRoll{r(2), r(3), tag}, &f), f);
+  put(protocol::encode(protocol::PoseReferencePitchYaw{r(4), r(5), tag}, &f), f);
 
   // The measured bus load: every frame this node sent or received since the last CycleStats.
   const uint64_t window = now - window_start_us_;

@@ -54,7 +54,7 @@ class Telemetry {
 
   void start(uint64_t now) { window_start_us_ = now; }
   /// End of cycle number `cycle` (0, 1, …): Status (its counter is set here) when it is due or changed,
-  /// and every divider-th cycle the four pose frames and CycleStats.
+  /// and every divider-th cycle the six pose frames and CycleStats.
   void publish(uint64_t now, uint32_t cycle, const protocol::Status& status, const Vector6<float>& pose,
                const Vector6<float>& reference, const CycleStatistics& stats);
 

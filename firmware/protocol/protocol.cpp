@@ -62,6 +62,28 @@ constexpr SignalDef position(const char* name, uint8_t start) {
 constexpr SignalDef angle(const char* name, uint8_t start) {
   return scaled(name, start, 18, true, kPoseStep, 0, -kOrientationMax, kOrientationMax, "rad");
 }
+// Telemetry, soft limits, leg lengths: 1 µm / 1 µrad per step, 28-bit signed (21-bit unsigned for legs).
+// Ranges of at most ±4,000,000 steps (±4 m, ±3.2 rad): decoding (raw · factor) and encoding (value /
+// factor) in float round twice, a relative error of at most 2·2⁻²⁴, which stays below half a step there,
+// so every raw value survives decode → encode.
+constexpr double kFineStep = ratio(1, 1000000);
+constexpr SignalDef fine_position(const char* name, uint8_t start) {
+  return scaled(name, start, 28, true, kFineStep, 0, -4, 4, "m");
+}
+constexpr SignalDef fine_angle(const char* name, uint8_t start) {
+  return scaled(name, start, 28, true, kFineStep, 0, -ratio(32, 10), ratio(32, 10), "rad");
+}
+/// A soft limit: m for x, y, z, rad for roll, pitch, yaw (the DBC's unit says both).
+constexpr SignalDef fine_limit(const char* name, uint8_t start) {
+  return scaled(name, start, 28, true, kFineStep, 0, -4, 4, "m|rad");
+}
+constexpr SignalDef leg_length(const char* name, uint8_t start) {
+  return scaled(name, start, 21, false, kFineStep, 0, 0, ratio(2097151, 1000000), "m");
+}
+/// A jog velocity: a fraction of the configured limit, 9-bit signed, steps of 1/255.
+constexpr SignalDef jog_velocity(const char* name, uint8_t start) {
+  return scaled(name, start, 9, true, ratio(1, 255), 0, -1, 1, "");
+}
 constexpr SignalDef fraction(const char* name, uint8_t start, double min) {
   return scaled(name, start, 8, false, ratio(1, 200), 0, min, 1, "");
 }
@@ -75,8 +97,22 @@ constexpr ValueDef kAcceptedValues[] = {{0, "Rejected"}, {1, "Accepted"}};
 constexpr ValueDef kAckReasonValues[] = {{0, "None"},       {1, "OutOfWorkspace"},  {2, "LimitExceeded"},
                                          {3, "WrongState"}, {4, "Malformed"},       {5, "UnknownCommand"},
                                          {6, "Busy"},       {7, "NearSingularity"}, {8, "MoveIdMismatch"}};
-constexpr ValueDef kStateValues[] = {{0, "Boot"},   {1, "Configuring"}, {2, "Disarmed"}, {3, "Arming"}, {4, "Armed"},
-                                     {5, "Moving"}, {6, "Streaming"},   {7, "Stopping"}, {8, "Fault"},  {9, "EStop"}};
+constexpr ValueDef kStateValues[] = {{0, "Boot"},     {1, "Configuring"}, {2, "Disarmed"}, {3, "Arming"},
+                                     {4, "Armed"},    {5, "Moving"},      {6, "Streaming"}, {7, "Stopping"},
+                                     {8, "Fault"},    {9, "EStop"},       {10, "Jogging"}};
+constexpr ValueDef kReachableValues[] = {{0, "Unreachable"}, {1, "Reachable"}};
+constexpr ValueDef kFrameValues[] = {{0, "Work"}, {1, "Tool"}, {2, "Pivot"}};
+constexpr ValueDef kOrientedFrameValues[] = {{0, "Work"}, {1, "Tool"}};  // a pivot is a point
+constexpr ValueDef kAxisValues[] = {{0, "X"}, {1, "Y"}, {2, "Z"}, {3, "Roll"}, {4, "Pitch"}, {5, "Yaw"}};
+constexpr ValueDef kQueryValues[] = {{0, "WorkFrame"},  {1, "ToolFrame"},  {2, "Pivot"},
+                                     {3, "SoftLimits"}, {4, "LegLengths"}, {5, "DriveStates"}};
+constexpr ValueDef kOutcomeValues[] = {{0, "InPosition"}, {1, "NotInPosition"}, {2, "Stopped"}, {3, "Retargeted"}};
+constexpr ValueDef kLimitValues[] = {{0, "None"},      {1, "SoftLimit"},   {2, "Workspace"},
+                                     {3, "LegLength"}, {4, "Singularity"}, {5, "Profile"}};
+constexpr ValueDef kDriveStateValues[] = {
+    {0, "NotReadyToSwitchOn"}, {1, "SwitchOnDisabled"},    {2, "ReadyToSwitchOn"}, {3, "SwitchedOn"}, {4, "OperationEnabled"},
+    {5, "QuickStopActive"},    {6, "FaultReactionActive"}, {7, "Fault"},           {8, "Unknown"}};
+constexpr ValueDef kJogFrameValues[] = {{0, "Work"}, {1, "Tool"}};
 constexpr ValueDef kFaultValues[] = {{0, "None"},
                                      {1, "DriveFault"},
                                      {2, "DriveHeartbeatLost"},
@@ -105,10 +141,39 @@ constexpr SignalDef kPositionMoveId[] = {position("X", 0), position("Y", 18), po
                                          integer("MoveId", 56, 8, 0, 255)};
 constexpr SignalDef kOrientationMoveId[] = {angle("Roll", 0), angle("Pitch", 18), angle("Yaw", 36),
                                             integer("MoveId", 56, 8, 0, 255)};
-constexpr SignalDef kPositionCycle[] = {position("X", 0), position("Y", 18), position("Z", 36),
-                                        integer("Cycle", 56, 8, 0, 255)};
-constexpr SignalDef kOrientationCycle[] = {angle("Roll", 0), angle("Pitch", 18), angle("Yaw", 36),
-                                           integer("Cycle", 56, 8, 0, 255)};
+constexpr SignalDef kPoseXY[] = {fine_position("X", 0), fine_position("Y", 28), integer("Cycle", 56, 8, 0, 255)};
+constexpr SignalDef kPoseZRoll[] = {fine_position("Z", 0), fine_angle("Roll", 28), integer("Cycle", 56, 8, 0, 255)};
+constexpr SignalDef kPosePitchYaw[] = {fine_angle("Pitch", 0), fine_angle("Yaw", 28), integer("Cycle", 56, 8, 0, 255)};
+
+constexpr SignalDef kJogSignals[] = {jog_velocity("VX", 0),     jog_velocity("VY", 9),
+                                     jog_velocity("VZ", 18),    jog_velocity("VRoll", 27),
+                                     jog_velocity("VPitch", 36), jog_velocity("VYaw", 45),
+                                     enumerated("Frame", 54, 1, kJogFrameValues), integer("Counter", 56, 8, 0, 255)};
+
+constexpr SignalDef kFramePosition[] = {enumerated("Frame", 0, 8, kFrameValues), position("X", 8), position("Y", 26),
+                                        position("Z", 44)};
+constexpr SignalDef kFrameOrientation[] = {enumerated("Frame", 0, 8, kOrientedFrameValues), angle("Roll", 8),
+                                           angle("Pitch", 26), angle("Yaw", 44)};
+constexpr SignalDef kSoftLimitSignals[] = {enumerated("Axis", 0, 8, kAxisValues), fine_limit("Lower", 8),
+                                           fine_limit("Upper", 36)};
+constexpr SignalDef kQuerySignals[] = {enumerated("Item", 0, 8, kQueryValues), integer("Tag", 8, 8, 0, 255)};
+
+constexpr SignalDef kMoveResultSignals[] = {
+    integer("MoveId", 0, 8, 0, 255), enumerated("Outcome", 8, 8, kOutcomeValues),
+    scaled("PositionError", 16, 24, false, kFineStep, 0, 0, 4, "m"),
+    scaled("OrientationError", 40, 24, false, kFineStep, 0, 0, 4, "rad")};
+constexpr SignalDef kCheckResultSignals[] = {integer("MoveId", 0, 8, 0, 255),
+                                             enumerated("Reachable", 8, 1, kReachableValues),
+                                             enumerated("Reason", 16, 8, kAckReasonValues),
+                                             enumerated("Limit", 24, 8, kLimitValues),
+                                             integer("Index", 32, 8, 0, 5),
+                                             fraction("PathFraction", 40, 0)};
+constexpr SignalDef kLegs123[] = {leg_length("Leg1", 0), leg_length("Leg2", 21), leg_length("Leg3", 42)};
+constexpr SignalDef kLegs456[] = {leg_length("Leg4", 0), leg_length("Leg5", 21), leg_length("Leg6", 42)};
+constexpr SignalDef kDriveStateSignals[] = {
+    enumerated("Drive1", 0, 4, kDriveStateValues),  enumerated("Drive2", 4, 4, kDriveStateValues),
+    enumerated("Drive3", 8, 4, kDriveStateValues),  enumerated("Drive4", 12, 4, kDriveStateValues),
+    enumerated("Drive5", 16, 4, kDriveStateValues), enumerated("Drive6", 20, 4, kDriveStateValues)};
 
 constexpr SignalDef kHeartbeatSignals[] = {integer("Counter", 0, 8, 0, 255)};
 
@@ -159,6 +224,7 @@ constexpr MessageDef kMessages[] = {
             kPositionSequence),
     message(MessageKind::StreamSetpointOrientation, "StreamSetpointOrientation", kIdStreamSetpointOrientation, 8, kSup,
             kOrientationSequence),
+    message(MessageKind::JogCommand, "JogCommand", kIdJogCommand, 8, kSup, kJogSignals),
     message(MessageKind::SupervisorHeartbeat, "SupervisorHeartbeat", kIdSupervisorHeartbeat, 1, kSup,
             kHeartbeatSignals),
     message(MessageKind::ModeCommand, "ModeCommand", kIdModeCommand, 2, kSup, kModeCommandSignals),
@@ -166,15 +232,30 @@ constexpr MessageDef kMessages[] = {
     message(MessageKind::MoveTargetOrientation, "MoveTargetOrientation", kIdMoveTargetOrientation, 8, kSup,
             kOrientationMoveId),
     message(MessageKind::MoveExecute, "MoveExecute", kIdMoveExecute, 5, kSup, kMoveExecuteSignals),
+    message(MessageKind::MoveCheck, "MoveCheck", kIdMoveCheck, 5, kSup, kMoveExecuteSignals),
+    message(MessageKind::FrameSetPosition, "FrameSetPosition", kIdFrameSetPosition, 8, kSup, kFramePosition),
+    message(MessageKind::FrameSetOrientation, "FrameSetOrientation", kIdFrameSetOrientation, 8, kSup,
+            kFrameOrientation),
+    message(MessageKind::SoftLimitSet, "SoftLimitSet", kIdSoftLimitSet, 8, kSup, kSoftLimitSignals),
+    message(MessageKind::Query, "Query", kIdQuery, 2, kSup, kQuerySignals),
     message(MessageKind::CommandAck, "CommandAck", kIdCommandAck, 4, kCtl, kCommandAckSignals),
     message(MessageKind::Status, "Status", kIdStatus, 6, kCtl, kStatusSignals),
-    message(MessageKind::PoseActualPosition, "PoseActualPosition", kIdPoseActualPosition, 8, kCtl, kPositionCycle),
-    message(MessageKind::PoseActualOrientation, "PoseActualOrientation", kIdPoseActualOrientation, 8, kCtl,
-            kOrientationCycle),
-    message(MessageKind::PoseReferencePosition, "PoseReferencePosition", kIdPoseReferencePosition, 8, kCtl,
-            kPositionCycle),
-    message(MessageKind::PoseReferenceOrientation, "PoseReferenceOrientation", kIdPoseReferenceOrientation, 8, kCtl,
-            kOrientationCycle),
+    message(MessageKind::MoveResult, "MoveResult", kIdMoveResult, 8, kCtl, kMoveResultSignals),
+    message(MessageKind::CheckResult, "CheckResult", kIdCheckResult, 6, kCtl, kCheckResultSignals),
+    message(MessageKind::PoseActualXY, "PoseActualXY", kIdPoseActualXY, 8, kCtl, kPoseXY),
+    message(MessageKind::PoseActualZRoll, "PoseActualZRoll", kIdPoseActualZRoll, 8, kCtl, kPoseZRoll),
+    message(MessageKind::PoseActualPitchYaw, "PoseActualPitchYaw", kIdPoseActualPitchYaw, 8, kCtl, kPosePitchYaw),
+    message(MessageKind::PoseReferenceXY, "PoseReferenceXY", kIdPoseReferenceXY, 8, kCtl, kPoseXY),
+    message(MessageKind::PoseReferenceZRoll, "PoseReferenceZRoll", kIdPoseReferenceZRoll, 8, kCtl, kPoseZRoll),
+    message(MessageKind::PoseReferencePitchYaw, "PoseReferencePitchYaw", kIdPoseReferencePitchYaw, 8, kCtl,
+            kPosePitchYaw),
+    message(MessageKind::FrameReportPosition, "FrameReportPosition", kIdFrameReportPosition, 8, kCtl, kFramePosition),
+    message(MessageKind::FrameReportOrientation, "FrameReportOrientation", kIdFrameReportOrientation, 8, kCtl,
+            kFrameOrientation),
+    message(MessageKind::SoftLimitReport, "SoftLimitReport", kIdSoftLimitReport, 8, kCtl, kSoftLimitSignals),
+    message(MessageKind::LegLengths123, "LegLengths123", kIdLegLengths123, 8, kCtl, kLegs123),
+    message(MessageKind::LegLengths456, "LegLengths456", kIdLegLengths456, 8, kCtl, kLegs456),
+    message(MessageKind::DriveStates, "DriveStates", kIdDriveStates, 3, kCtl, kDriveStateSignals),
     message(MessageKind::CycleStats, "CycleStats", kIdCycleStats, 7, kCtl, kCycleStatsSignals),
 };
 constexpr size_t kMessageCount = sizeof(kMessages) / sizeof(kMessages[0]);
@@ -395,6 +476,99 @@ Result decode_pose(MessageKind kind, const CanFrame& f, M* out) {
   return r;
 }
 
+/// The telemetry poses: two axes and the cycle, {a, b, cycle} aggregates.
+Result encode_pair(MessageKind kind, float a, float b, uint8_t cycle, CanFrame* out) {
+  Packer p(kind);
+  p.real(a);
+  p.real(b);
+  p.integer(cycle);
+  return p.finish(out);
+}
+template <typename M>
+Result decode_pair(MessageKind kind, const CanFrame& f, M* out) {
+  if (out == nullptr) return Result::NullArgument;
+  Unpacker u(kind, f);
+  const float a = u.real(), b = u.real();
+  const uint8_t cycle = u.u8();
+  return u.finish(M{a, b, cycle}, out);
+}
+
+/// A frame's half: which frame and three values, {frame, a, b, c} aggregates.
+Result encode_frame_half(MessageKind kind, FrameId frame, float a, float b, float c, CanFrame* out) {
+  Packer p(kind);
+  p.integer(static_cast<int32_t>(frame));
+  p.real(a);
+  p.real(b);
+  p.real(c);
+  return p.finish(out);
+}
+template <typename M>
+Result decode_frame_half(MessageKind kind, const CanFrame& f, M* out) {
+  if (out == nullptr) return Result::NullArgument;
+  Unpacker u(kind, f);
+  const auto frame = static_cast<FrameId>(u.integer());
+  const float a = u.real(), b = u.real(), c = u.real();
+  return u.finish(M{frame, a, b, c}, out);
+}
+
+/// Soft limits: the axis, lower <= upper.
+Result encode_limits(MessageKind kind, uint8_t axis, float lower, float upper, CanFrame* out) {
+  Packer p(kind);
+  p.integer(axis);
+  p.real(lower);
+  p.real(upper);
+  if (!(lower <= upper)) p.fail(Result::BadValue);
+  return p.finish(out);
+}
+template <typename M>
+Result decode_limits(MessageKind kind, const CanFrame& f, M* out) {
+  if (out == nullptr) return Result::NullArgument;
+  Unpacker u(kind, f);
+  const auto axis = u.u8();
+  const float lower = u.real(), upper = u.real();
+  if (!(lower <= upper)) u.fail(Result::BadValue);
+  return u.finish(M{axis, lower, upper}, out);
+}
+
+/// MoveExecute and MoveCheck share their layout.
+template <typename M>
+Result encode_execute(MessageKind kind, const M& m, CanFrame* out) {
+  Packer p(kind);
+  p.integer(m.move_id);
+  p.integer(static_cast<int32_t>(m.profile));
+  p.real(m.velocity_scale);
+  p.real(m.acceleration_scale);
+  p.real(m.jerk_scale);
+  return p.finish(out);
+}
+template <typename M>
+Result decode_execute(MessageKind kind, const CanFrame& f, M* out) {
+  if (out == nullptr) return Result::NullArgument;
+  Unpacker u(kind, f);
+  M m;
+  m.move_id = u.u8();
+  m.profile = static_cast<MotionProfile>(u.integer());
+  m.velocity_scale = u.real();
+  m.acceleration_scale = u.real();
+  m.jerk_scale = u.real();
+  return u.finish(m, out);
+}
+
+template <typename M>
+Result encode_legs(MessageKind kind, const M& m, CanFrame* out) {
+  Packer p(kind);
+  for (float l : m.leg) p.real(l);
+  return p.finish(out);
+}
+template <typename M>
+Result decode_legs(MessageKind kind, const CanFrame& f, M* out) {
+  if (out == nullptr) return Result::NullArgument;
+  Unpacker u(kind, f);
+  M m;
+  for (float& l : m.leg) l = u.real();
+  return u.finish(m, out);
+}
+
 }  // namespace
 
 const char* to_string(Result r) {
@@ -417,6 +591,7 @@ const char* to_string(Result r) {
   return "unknown";
 }
 
+// A switch, not a search of the table: it runs for every frame on the bus (the drives' too).
 MessageKind classify(uint32_t id) {
   switch (id) {
     case kIdEStop:
@@ -425,6 +600,8 @@ MessageKind classify(uint32_t id) {
       return MessageKind::StreamSetpointPosition;
     case kIdStreamSetpointOrientation:
       return MessageKind::StreamSetpointOrientation;
+    case kIdJogCommand:
+      return MessageKind::JogCommand;
     case kIdSupervisorHeartbeat:
       return MessageKind::SupervisorHeartbeat;
     case kIdModeCommand:
@@ -435,18 +612,48 @@ MessageKind classify(uint32_t id) {
       return MessageKind::MoveTargetOrientation;
     case kIdMoveExecute:
       return MessageKind::MoveExecute;
+    case kIdMoveCheck:
+      return MessageKind::MoveCheck;
+    case kIdFrameSetPosition:
+      return MessageKind::FrameSetPosition;
+    case kIdFrameSetOrientation:
+      return MessageKind::FrameSetOrientation;
+    case kIdSoftLimitSet:
+      return MessageKind::SoftLimitSet;
+    case kIdQuery:
+      return MessageKind::Query;
     case kIdCommandAck:
       return MessageKind::CommandAck;
     case kIdStatus:
       return MessageKind::Status;
-    case kIdPoseActualPosition:
-      return MessageKind::PoseActualPosition;
-    case kIdPoseActualOrientation:
-      return MessageKind::PoseActualOrientation;
-    case kIdPoseReferencePosition:
-      return MessageKind::PoseReferencePosition;
-    case kIdPoseReferenceOrientation:
-      return MessageKind::PoseReferenceOrientation;
+    case kIdMoveResult:
+      return MessageKind::MoveResult;
+    case kIdCheckResult:
+      return MessageKind::CheckResult;
+    case kIdPoseActualXY:
+      return MessageKind::PoseActualXY;
+    case kIdPoseActualZRoll:
+      return MessageKind::PoseActualZRoll;
+    case kIdPoseActualPitchYaw:
+      return MessageKind::PoseActualPitchYaw;
+    case kIdPoseReferenceXY:
+      return MessageKind::PoseReferenceXY;
+    case kIdPoseReferenceZRoll:
+      return MessageKind::PoseReferenceZRoll;
+    case kIdPoseReferencePitchYaw:
+      return MessageKind::PoseReferencePitchYaw;
+    case kIdFrameReportPosition:
+      return MessageKind::FrameReportPosition;
+    case kIdFrameReportOrientation:
+      return MessageKind::FrameReportOrientation;
+    case kIdSoftLimitReport:
+      return MessageKind::SoftLimitReport;
+    case kIdLegLengths123:
+      return MessageKind::LegLengths123;
+    case kIdLegLengths456:
+      return MessageKind::LegLengths456;
+    case kIdDriveStates:
+      return MessageKind::DriveStates;
     case kIdCycleStats:
       return MessageKind::CycleStats;
     default:
@@ -516,13 +723,70 @@ Result encode(const MoveTargetOrientation& m, CanFrame* out) {
   return encode_triple(MessageKind::MoveTargetOrientation, m.roll, m.pitch, m.yaw, m.move_id, out);
 }
 
-Result encode(const MoveExecute& m, CanFrame* out) {
-  Packer p(MessageKind::MoveExecute);
+Result encode(const MoveExecute& m, CanFrame* out) { return encode_execute(MessageKind::MoveExecute, m, out); }
+Result encode(const MoveCheck& m, CanFrame* out) { return encode_execute(MessageKind::MoveCheck, m, out); }
+
+Result encode(const JogCommand& m, CanFrame* out) {
+  Packer p(MessageKind::JogCommand);
+  for (float v : m.velocity) p.real(v);
+  p.integer(static_cast<int32_t>(m.frame));
+  p.integer(m.counter);
+  return p.finish(out);
+}
+
+Result encode(const FrameSetPosition& m, CanFrame* out) {
+  return encode_frame_half(MessageKind::FrameSetPosition, m.frame, m.x, m.y, m.z, out);
+}
+Result encode(const FrameSetOrientation& m, CanFrame* out) {
+  return encode_frame_half(MessageKind::FrameSetOrientation, m.frame, m.roll, m.pitch, m.yaw, out);
+}
+Result encode(const FrameReportPosition& m, CanFrame* out) {
+  return encode_frame_half(MessageKind::FrameReportPosition, m.frame, m.x, m.y, m.z, out);
+}
+Result encode(const FrameReportOrientation& m, CanFrame* out) {
+  return encode_frame_half(MessageKind::FrameReportOrientation, m.frame, m.roll, m.pitch, m.yaw, out);
+}
+Result encode(const SoftLimitSet& m, CanFrame* out) {
+  return encode_limits(MessageKind::SoftLimitSet, m.axis, m.lower, m.upper, out);
+}
+Result encode(const SoftLimitReport& m, CanFrame* out) {
+  return encode_limits(MessageKind::SoftLimitReport, m.axis, m.lower, m.upper, out);
+}
+
+Result encode(const Query& m, CanFrame* out) {
+  Packer p(MessageKind::Query);
+  p.integer(static_cast<int32_t>(m.item));
+  p.integer(m.tag);
+  return p.finish(out);
+}
+
+Result encode(const MoveResult& m, CanFrame* out) {
+  Packer p(MessageKind::MoveResult);
   p.integer(m.move_id);
-  p.integer(static_cast<int32_t>(m.profile));
-  p.real(m.velocity_scale);
-  p.real(m.acceleration_scale);
-  p.real(m.jerk_scale);
+  p.integer(static_cast<int32_t>(m.outcome));
+  p.real(m.position_error);
+  p.real(m.orientation_error);
+  return p.finish(out);
+}
+
+Result encode(const CheckResult& m, CanFrame* out) {
+  Packer p(MessageKind::CheckResult);
+  p.integer(m.move_id);
+  p.integer(m.reachable ? 1 : 0);
+  p.integer(static_cast<int32_t>(m.reason));
+  p.integer(static_cast<int32_t>(m.limit));
+  p.integer(m.index);
+  p.real(m.path_fraction);
+  if (m.reachable != (m.reason == AckReason::None)) p.fail(Result::BadValue);
+  return p.finish(out);
+}
+
+Result encode(const LegLengths123& m, CanFrame* out) { return encode_legs(MessageKind::LegLengths123, m, out); }
+Result encode(const LegLengths456& m, CanFrame* out) { return encode_legs(MessageKind::LegLengths456, m, out); }
+
+Result encode(const DriveStates& m, CanFrame* out) {
+  Packer p(MessageKind::DriveStates);
+  for (DriveState402 d : m.drive) p.integer(static_cast<int32_t>(d));
   return p.finish(out);
 }
 
@@ -552,17 +816,23 @@ Result encode(const Status& m, CanFrame* out) {
   return p.finish(out);
 }
 
-Result encode(const PoseActualPosition& m, CanFrame* out) {
-  return encode_triple(MessageKind::PoseActualPosition, m.x, m.y, m.z, m.cycle, out);
+Result encode(const PoseActualXY& m, CanFrame* out) {
+  return encode_pair(MessageKind::PoseActualXY, m.x, m.y, m.cycle, out);
 }
-Result encode(const PoseActualOrientation& m, CanFrame* out) {
-  return encode_triple(MessageKind::PoseActualOrientation, m.roll, m.pitch, m.yaw, m.cycle, out);
+Result encode(const PoseActualZRoll& m, CanFrame* out) {
+  return encode_pair(MessageKind::PoseActualZRoll, m.z, m.roll, m.cycle, out);
 }
-Result encode(const PoseReferencePosition& m, CanFrame* out) {
-  return encode_triple(MessageKind::PoseReferencePosition, m.x, m.y, m.z, m.cycle, out);
+Result encode(const PoseActualPitchYaw& m, CanFrame* out) {
+  return encode_pair(MessageKind::PoseActualPitchYaw, m.pitch, m.yaw, m.cycle, out);
 }
-Result encode(const PoseReferenceOrientation& m, CanFrame* out) {
-  return encode_triple(MessageKind::PoseReferenceOrientation, m.roll, m.pitch, m.yaw, m.cycle, out);
+Result encode(const PoseReferenceXY& m, CanFrame* out) {
+  return encode_pair(MessageKind::PoseReferenceXY, m.x, m.y, m.cycle, out);
+}
+Result encode(const PoseReferenceZRoll& m, CanFrame* out) {
+  return encode_pair(MessageKind::PoseReferenceZRoll, m.z, m.roll, m.cycle, out);
+}
+Result encode(const PoseReferencePitchYaw& m, CanFrame* out) {
+  return encode_pair(MessageKind::PoseReferencePitchYaw, m.pitch, m.yaw, m.cycle, out);
 }
 
 Result encode(const CycleStats& m, CanFrame* out) {
@@ -617,15 +887,76 @@ Result decode(const CanFrame& f, MoveTargetOrientation* out) {
   return decode_pose(MessageKind::MoveTargetOrientation, f, out);
 }
 
-Result decode(const CanFrame& f, MoveExecute* out) {
+Result decode(const CanFrame& f, MoveExecute* out) { return decode_execute(MessageKind::MoveExecute, f, out); }
+Result decode(const CanFrame& f, MoveCheck* out) { return decode_execute(MessageKind::MoveCheck, f, out); }
+
+Result decode(const CanFrame& f, JogCommand* out) {
   if (out == nullptr) return Result::NullArgument;
-  Unpacker u(MessageKind::MoveExecute, f);
-  MoveExecute m;
+  Unpacker u(MessageKind::JogCommand, f);
+  JogCommand m;
+  for (float& v : m.velocity) v = u.real();
+  m.frame = static_cast<JogFrame>(u.integer());
+  m.counter = u.u8();
+  return u.finish(m, out);
+}
+
+Result decode(const CanFrame& f, FrameSetPosition* out) {
+  return decode_frame_half(MessageKind::FrameSetPosition, f, out);
+}
+Result decode(const CanFrame& f, FrameSetOrientation* out) {
+  return decode_frame_half(MessageKind::FrameSetOrientation, f, out);
+}
+Result decode(const CanFrame& f, FrameReportPosition* out) {
+  return decode_frame_half(MessageKind::FrameReportPosition, f, out);
+}
+Result decode(const CanFrame& f, FrameReportOrientation* out) {
+  return decode_frame_half(MessageKind::FrameReportOrientation, f, out);
+}
+Result decode(const CanFrame& f, SoftLimitSet* out) { return decode_limits(MessageKind::SoftLimitSet, f, out); }
+Result decode(const CanFrame& f, SoftLimitReport* out) { return decode_limits(MessageKind::SoftLimitReport, f, out); }
+
+Result decode(const CanFrame& f, Query* out) {
+  if (out == nullptr) return Result::NullArgument;
+  Unpacker u(MessageKind::Query, f);
+  Query m;
+  m.item = static_cast<QueryItem>(u.integer());
+  m.tag = u.u8();
+  return u.finish(m, out);
+}
+
+Result decode(const CanFrame& f, MoveResult* out) {
+  if (out == nullptr) return Result::NullArgument;
+  Unpacker u(MessageKind::MoveResult, f);
+  MoveResult m;
   m.move_id = u.u8();
-  m.profile = static_cast<MotionProfile>(u.integer());
-  m.velocity_scale = u.real();
-  m.acceleration_scale = u.real();
-  m.jerk_scale = u.real();
+  m.outcome = static_cast<MoveOutcome>(u.integer());
+  m.position_error = u.real();
+  m.orientation_error = u.real();
+  return u.finish(m, out);
+}
+
+Result decode(const CanFrame& f, CheckResult* out) {
+  if (out == nullptr) return Result::NullArgument;
+  Unpacker u(MessageKind::CheckResult, f);
+  CheckResult m;
+  m.move_id = u.u8();
+  m.reachable = u.flag();
+  m.reason = static_cast<AckReason>(u.integer());
+  m.limit = static_cast<LimitKind>(u.integer());
+  m.index = u.u8();
+  m.path_fraction = u.real();
+  if (m.reachable != (m.reason == AckReason::None)) u.fail(Result::BadValue);
+  return u.finish(m, out);
+}
+
+Result decode(const CanFrame& f, LegLengths123* out) { return decode_legs(MessageKind::LegLengths123, f, out); }
+Result decode(const CanFrame& f, LegLengths456* out) { return decode_legs(MessageKind::LegLengths456, f, out); }
+
+Result decode(const CanFrame& f, DriveStates* out) {
+  if (out == nullptr) return Result::NullArgument;
+  Unpacker u(MessageKind::DriveStates, f);
+  DriveStates m;
+  for (DriveState402& d : m.drive) d = static_cast<DriveState402>(u.integer());
   return u.finish(m, out);
 }
 
@@ -659,17 +990,17 @@ Result decode(const CanFrame& f, Status* out) {
   return u.finish(m, out);
 }
 
-Result decode(const CanFrame& f, PoseActualPosition* out) {
-  return decode_pose(MessageKind::PoseActualPosition, f, out);
+Result decode(const CanFrame& f, PoseActualXY* out) { return decode_pair(MessageKind::PoseActualXY, f, out); }
+Result decode(const CanFrame& f, PoseActualZRoll* out) { return decode_pair(MessageKind::PoseActualZRoll, f, out); }
+Result decode(const CanFrame& f, PoseActualPitchYaw* out) {
+  return decode_pair(MessageKind::PoseActualPitchYaw, f, out);
 }
-Result decode(const CanFrame& f, PoseActualOrientation* out) {
-  return decode_pose(MessageKind::PoseActualOrientation, f, out);
+Result decode(const CanFrame& f, PoseReferenceXY* out) { return decode_pair(MessageKind::PoseReferenceXY, f, out); }
+Result decode(const CanFrame& f, PoseReferenceZRoll* out) {
+  return decode_pair(MessageKind::PoseReferenceZRoll, f, out);
 }
-Result decode(const CanFrame& f, PoseReferencePosition* out) {
-  return decode_pose(MessageKind::PoseReferencePosition, f, out);
-}
-Result decode(const CanFrame& f, PoseReferenceOrientation* out) {
-  return decode_pose(MessageKind::PoseReferenceOrientation, f, out);
+Result decode(const CanFrame& f, PoseReferencePitchYaw* out) {
+  return decode_pair(MessageKind::PoseReferencePitchYaw, f, out);
 }
 
 Result decode(const CanFrame& f, CycleStats* out) {

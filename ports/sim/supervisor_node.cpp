@@ -41,13 +41,32 @@ protocol::CommandAck SupervisorNode::ack_after(uint32_t after, uint32_t id) cons
   return protocol::CommandAck{};
 }
 
+namespace {
+
+/// Adds one telemetry frame (`part` 0..5: actual XY, ZRoll, PitchYaw, reference XY, ZRoll, PitchYaw) to
+/// the row; a frame of another cycle starts a new row. True when the row became complete.
+bool add_part(TelemetryRow& row, int part, float a, float b, uint8_t cycle, uint64_t now_us) {
+  if (row.parts == 0 || row.cycle != cycle) {
+    row = TelemetryRow{};
+    row.cycle = cycle;
+    row.time_us = now_us;
+  }
+  float* v = part < 3 ? row.actual : row.reference;
+  const int axis = 2 * (part % 3);
+  v[axis] = a;
+  v[axis + 1] = b;
+  const auto before = row.parts;
+  row.parts = uint8_t(row.parts | (1u << part));
+  return row.parts == 0x3F && before != 0x3F;
+}
+
+}  // namespace
+
 void SupervisorNode::on_frame(const hal::CanFrame& f, uint64_t now_us) {
   if (listener != nullptr) listener->on_frame(f);
   protocol::CommandAck ack;
-  protocol::PoseActualPosition ap;
-  protocol::PoseActualOrientation ao;
-  protocol::PoseReferencePosition rp;
-  protocol::PoseReferenceOrientation ro;
+  bool complete = false;
+  Reports& r = reports_;
   switch (protocol::classify(f)) {
     case protocol::MessageKind::CommandAck:
       if (protocol::decode(f, &ack) != Result::Ok) return;
@@ -59,29 +78,86 @@ void SupervisorNode::on_frame(const hal::CanFrame& f, uint64_t now_us) {
       ++statuses_;
       if (listener != nullptr) listener->on_status(status_);
       return;
-    // The four pose frames of one cycle arrive in identifier order: 0x050 (first) .. 0x053 (last).
-    case protocol::MessageKind::PoseActualPosition:
-      if (protocol::decode(f, &ap) != Result::Ok) return;
-      row_ = TelemetryRow{};
-      row_.time_us = now_us;
-      row_.actual[0] = ap.x, row_.actual[1] = ap.y, row_.actual[2] = ap.z;
+    case protocol::MessageKind::PoseActualXY: {
+      protocol::PoseActualXY m;
+      if (protocol::decode(f, &m) == Result::Ok) complete = add_part(row_, 0, m.x, m.y, m.cycle, now_us);
+      break;
+    }
+    case protocol::MessageKind::PoseActualZRoll: {
+      protocol::PoseActualZRoll m;
+      if (protocol::decode(f, &m) == Result::Ok) complete = add_part(row_, 1, m.z, m.roll, m.cycle, now_us);
+      break;
+    }
+    case protocol::MessageKind::PoseActualPitchYaw: {
+      protocol::PoseActualPitchYaw m;
+      if (protocol::decode(f, &m) == Result::Ok) complete = add_part(row_, 2, m.pitch, m.yaw, m.cycle, now_us);
+      break;
+    }
+    case protocol::MessageKind::PoseReferenceXY: {
+      protocol::PoseReferenceXY m;
+      if (protocol::decode(f, &m) == Result::Ok) complete = add_part(row_, 3, m.x, m.y, m.cycle, now_us);
+      break;
+    }
+    case protocol::MessageKind::PoseReferenceZRoll: {
+      protocol::PoseReferenceZRoll m;
+      if (protocol::decode(f, &m) == Result::Ok) complete = add_part(row_, 4, m.z, m.roll, m.cycle, now_us);
+      break;
+    }
+    case protocol::MessageKind::PoseReferencePitchYaw: {
+      protocol::PoseReferencePitchYaw m;
+      if (protocol::decode(f, &m) == Result::Ok) complete = add_part(row_, 5, m.pitch, m.yaw, m.cycle, now_us);
+      break;
+    }
+    case protocol::MessageKind::MoveResult:
+      if (protocol::decode(f, &r.move_result) == Result::Ok) ++r.move_results;
       return;
-    case protocol::MessageKind::PoseActualOrientation:
-      if (protocol::decode(f, &ao) != Result::Ok) return;
-      row_.actual[3] = ao.roll, row_.actual[4] = ao.pitch, row_.actual[5] = ao.yaw;
+    case protocol::MessageKind::CheckResult:
+      if (protocol::decode(f, &r.check) == Result::Ok) ++r.checks;
       return;
-    case protocol::MessageKind::PoseReferencePosition:
-      if (protocol::decode(f, &rp) != Result::Ok) return;
-      row_.reference[0] = rp.x, row_.reference[1] = rp.y, row_.reference[2] = rp.z;
+    case protocol::MessageKind::FrameReportPosition: {
+      protocol::FrameReportPosition m;
+      if (protocol::decode(f, &m) != Result::Ok) return;
+      float* v = r.frame[static_cast<int>(m.frame)];
+      v[0] = m.x, v[1] = m.y, v[2] = m.z;
+      if (m.frame == protocol::FrameId::Pivot) ++r.frame_reports;  // a pivot is one frame
       return;
-    case protocol::MessageKind::PoseReferenceOrientation:
-      if (protocol::decode(f, &ro) != Result::Ok) return;
-      row_.reference[3] = ro.roll, row_.reference[4] = ro.pitch, row_.reference[5] = ro.yaw;
-      if (listener != nullptr) listener->on_telemetry(row_);
+    }
+    case protocol::MessageKind::FrameReportOrientation: {
+      protocol::FrameReportOrientation m;
+      if (protocol::decode(f, &m) != Result::Ok) return;
+      float* v = r.frame[static_cast<int>(m.frame)];
+      v[3] = m.roll, v[4] = m.pitch, v[5] = m.yaw;
+      ++r.frame_reports;  // the second half of a work or tool frame
+      return;
+    }
+    case protocol::MessageKind::SoftLimitReport: {
+      protocol::SoftLimitReport m;
+      if (protocol::decode(f, &m) != Result::Ok) return;
+      r.lower[m.axis] = m.lower;
+      r.upper[m.axis] = m.upper;
+      if (m.axis == 5) ++r.limit_reports;
+      return;
+    }
+    case protocol::MessageKind::LegLengths123: {
+      protocol::LegLengths123 m;
+      if (protocol::decode(f, &m) != Result::Ok) return;
+      for (int i = 0; i < 3; ++i) r.legs[i] = m.leg[i];
+      return;
+    }
+    case protocol::MessageKind::LegLengths456: {
+      protocol::LegLengths456 m;
+      if (protocol::decode(f, &m) != Result::Ok) return;
+      for (int i = 0; i < 3; ++i) r.legs[3 + i] = m.leg[i];
+      ++r.leg_reports;
+      return;
+    }
+    case protocol::MessageKind::DriveStates:
+      if (protocol::decode(f, &r.drives) == Result::Ok) ++r.drive_reports;
       return;
     default:
       return;
   }
+  if (complete && listener != nullptr) listener->on_telemetry(row_);
 }
 
 }  // namespace sixdof::sim

@@ -2,7 +2,8 @@
 // protocol of firmware/protocol/sixdof.dbc to the App — its heartbeat every
 // 50 ms while `heartbeat` is on, and the commands its caller scripts (modes,
 // move targets, executes, stream set-points). Of what it receives it keeps the
-// latest Status, the last CommandAcks and the pose telemetry being assembled,
+// latest Status, the last CommandAcks, the pose telemetry being assembled and the
+// latest answer of each kind (move results, checks, reports),
 // and hands every frame, ack, status and completed telemetry row to an
 // optional Listener (the host rig records them). Portable: no heap.
 #pragma once
@@ -16,11 +17,30 @@
 
 namespace sixdof::sim {
 
-/// One cycle's pose telemetry: the App's FK estimate and its reference (m, rad), received at time_us.
+/// One cycle's pose telemetry: the App's FK estimate and its reference (m, rad, operator coordinates),
+/// received at time_us; complete when its six frames carried the same cycle.
 struct TelemetryRow {
   uint64_t time_us = 0;
   float reference[6] = {};
   float actual[6] = {};
+  uint8_t cycle = 0;
+  uint8_t parts = 0;  ///< bit per frame received for `cycle` (0x3F: complete)
+};
+
+/// The answers to queries and moves, the latest of each kind, with a count of each (a serial number).
+struct Reports {
+  protocol::MoveResult move_result;
+  uint32_t move_results = 0;
+  protocol::CheckResult check;
+  uint32_t checks = 0;
+  float frame[3][6] = {};  ///< work, tool, pivot (pivot: x, y, z only): the last FrameReport* halves
+  uint32_t frame_reports = 0;
+  float lower[6] = {}, upper[6] = {};  ///< soft limits
+  uint32_t limit_reports = 0;
+  float legs[6] = {};
+  uint32_t leg_reports = 0;  ///< +1 per LegLengths456 (the second frame)
+  protocol::DriveStates drives;
+  uint32_t drive_reports = 0;
 };
 
 class SupervisorNode {
@@ -64,6 +84,7 @@ class SupervisorNode {
   const protocol::CommandAck& last_ack() const { return history_[(acks_ + kAckHistory - 1) % kAckHistory]; }
   uint32_t statuses() const { return statuses_; }
   const protocol::Status& last_status() const { return status_; }
+  const Reports& reports() const { return reports_; }
 
   // The scenarios' knobs on this simulated node, set and read directly by the tests.
   // NOLINTBEGIN(cppcoreguidelines-non-private-member-variables-in-classes)
@@ -82,6 +103,7 @@ class SupervisorNode {
   protocol::Status status_;
   uint32_t statuses_ = 0;
   TelemetryRow row_;
+  Reports reports_;
 };
 
 }  // namespace sixdof::sim

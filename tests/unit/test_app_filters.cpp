@@ -23,7 +23,7 @@ TEST_GROUP(AppFilters) {
 };
 
 TEST(AppFilters, TheEStopsFilterIsTheOnlyPriorityOne) {
-  CHECK_EQUAL(38u, bus.filters.size());  // 8 command identifiers + 6 drives × 5
+  CHECK_EQUAL(44u, bus.filters.size());  // 14 command identifiers + 6 drives × 5
   size_t priority = 0;
   for (const CanFilter& f : bus.filters) {
     if (!f.priority) continue;
@@ -38,7 +38,7 @@ TEST(AppFilters, OnTheBxCanTheEStopHasFifo1ToItself) {
   stm32f4::FilterPlan plan;
   CHECK(stm32f4::plan_filters(bus.filters.data(), bus.filters.size(), &plan) == CanResult::Ok);
   CHECK_EQUAL(0u, plan.merges);
-  CHECK_EQUAL(11u, plan.banks);     // the E-stop's + 37 exact identifiers four to a bank
+  CHECK_EQUAL(12u, plan.banks);     // the E-stop's + 43 exact identifiers four to a bank (of CAN1's 14)
   CHECK_EQUAL(1u, plan.ffa1r);      // bank 0 to FIFO 1, the others to FIFO 0
   CHECK_EQUAL(1u, plan.fm1r & 1u);  // 16-bit list mode: the E-stop's identifier in all four slots
   const uint32_t slot = protocol::kIdEStop << stm32f4::bxcan::F16_STID_SHIFT;

@@ -119,6 +119,8 @@ Result decode_encode(MessageKind kind, const CanFrame& in, CanFrame* out) {
       return decode_encode_as<StreamSetpointPosition>(in, out);
     case MessageKind::StreamSetpointOrientation:
       return decode_encode_as<StreamSetpointOrientation>(in, out);
+    case MessageKind::JogCommand:
+      return decode_encode_as<JogCommand>(in, out);
     case MessageKind::SupervisorHeartbeat:
       return decode_encode_as<SupervisorHeartbeat>(in, out);
     case MessageKind::ModeCommand:
@@ -129,18 +131,48 @@ Result decode_encode(MessageKind kind, const CanFrame& in, CanFrame* out) {
       return decode_encode_as<MoveTargetOrientation>(in, out);
     case MessageKind::MoveExecute:
       return decode_encode_as<MoveExecute>(in, out);
+    case MessageKind::MoveCheck:
+      return decode_encode_as<MoveCheck>(in, out);
+    case MessageKind::FrameSetPosition:
+      return decode_encode_as<FrameSetPosition>(in, out);
+    case MessageKind::FrameSetOrientation:
+      return decode_encode_as<FrameSetOrientation>(in, out);
+    case MessageKind::SoftLimitSet:
+      return decode_encode_as<SoftLimitSet>(in, out);
+    case MessageKind::Query:
+      return decode_encode_as<Query>(in, out);
     case MessageKind::CommandAck:
       return decode_encode_as<CommandAck>(in, out);
     case MessageKind::Status:
       return decode_encode_as<Status>(in, out);
-    case MessageKind::PoseActualPosition:
-      return decode_encode_as<PoseActualPosition>(in, out);
-    case MessageKind::PoseActualOrientation:
-      return decode_encode_as<PoseActualOrientation>(in, out);
-    case MessageKind::PoseReferencePosition:
-      return decode_encode_as<PoseReferencePosition>(in, out);
-    case MessageKind::PoseReferenceOrientation:
-      return decode_encode_as<PoseReferenceOrientation>(in, out);
+    case MessageKind::MoveResult:
+      return decode_encode_as<MoveResult>(in, out);
+    case MessageKind::CheckResult:
+      return decode_encode_as<CheckResult>(in, out);
+    case MessageKind::PoseActualXY:
+      return decode_encode_as<PoseActualXY>(in, out);
+    case MessageKind::PoseActualZRoll:
+      return decode_encode_as<PoseActualZRoll>(in, out);
+    case MessageKind::PoseActualPitchYaw:
+      return decode_encode_as<PoseActualPitchYaw>(in, out);
+    case MessageKind::PoseReferenceXY:
+      return decode_encode_as<PoseReferenceXY>(in, out);
+    case MessageKind::PoseReferenceZRoll:
+      return decode_encode_as<PoseReferenceZRoll>(in, out);
+    case MessageKind::PoseReferencePitchYaw:
+      return decode_encode_as<PoseReferencePitchYaw>(in, out);
+    case MessageKind::FrameReportPosition:
+      return decode_encode_as<FrameReportPosition>(in, out);
+    case MessageKind::FrameReportOrientation:
+      return decode_encode_as<FrameReportOrientation>(in, out);
+    case MessageKind::SoftLimitReport:
+      return decode_encode_as<SoftLimitReport>(in, out);
+    case MessageKind::LegLengths123:
+      return decode_encode_as<LegLengths123>(in, out);
+    case MessageKind::LegLengths456:
+      return decode_encode_as<LegLengths456>(in, out);
+    case MessageKind::DriveStates:
+      return decode_encode_as<DriveStates>(in, out);
     case MessageKind::CycleStats:
       return decode_encode_as<CycleStats>(in, out);
     case MessageKind::None:
@@ -149,9 +181,12 @@ Result decode_encode(MessageKind kind, const CanFrame& in, CanFrame* out) {
   return Result::WrongId;
 }
 
-/// CommandAck requires Accepted == (Reason == None); fix random raws up accordingly.
+/// CommandAck requires Accepted == (Reason == None), CheckResult Reachable == (Reason == None), soft limits
+/// Lower <= Upper; fix random raws up accordingly.
 void make_consistent(const MessageDef& m, std::vector<int64_t>& raws) {
-  if (m.kind == MessageKind::CommandAck) raws[1] = raws[2] == 0 ? 1 : 0;
+  if (m.kind == MessageKind::CommandAck || m.kind == MessageKind::CheckResult) raws[1] = raws[2] == 0 ? 1 : 0;
+  if ((m.kind == MessageKind::SoftLimitSet || m.kind == MessageKind::SoftLimitReport) && raws[1] > raws[2])
+    std::swap(raws[1], raws[2]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -270,7 +305,7 @@ TEST(ProtocolDbc, NodesAndMessageSetMatch) {
   CHECK(d.nodes == (std::vector<std::string>{"SUPERVISOR", "CONTROLLER"}));
   LONGS_EQUAL(0, d.unparsed_sg);
   const auto msgs = all_messages();
-  LONGS_EQUAL(15, msgs.size());
+  LONGS_EQUAL(31, msgs.size());
   LONGS_EQUAL(msgs.size(), d.messages.size());
   for (const MessageDef* m : msgs) {
     const auto it = d.messages.find(m->id);
@@ -322,7 +357,7 @@ TEST(ProtocolDbc, EverySignalMatchesTheCppTable) {
       ++checked;
     }
   }
-  LONGS_EQUAL(62, checked);
+  LONGS_EQUAL(123, checked);
   // No VAL_ table for a signal the C++ does not know.
   for (const auto& [key, entries] : d.values) {
     const MessageDef* m = message_def(classify(key.first));
@@ -337,10 +372,17 @@ TEST(ProtocolDbc, IdentifiersDlcsAndEnumsMatchTheHeader) {
   // Header enumerators against the table values (the table is checked against the DBC above).
   const MessageDef* ack = message_def(MessageKind::CommandAck);
   LONGS_EQUAL(static_cast<int>(AckReason::MoveIdMismatch), ack->signals[2].raw_max);
-  LONGS_EQUAL(static_cast<int>(ControllerState::EStop), message_def(MessageKind::Status)->signals[0].raw_max);
+  LONGS_EQUAL(static_cast<int>(ControllerState::Jogging), message_def(MessageKind::Status)->signals[0].raw_max);
   LONGS_EQUAL(static_cast<int>(FaultCode::BusDown), message_def(MessageKind::Status)->signals[1].raw_max);
   LONGS_EQUAL(static_cast<int>(ModeCommandCode::Stop), message_def(MessageKind::ModeCommand)->signals[0].raw_max);
   LONGS_EQUAL(static_cast<int>(ModeCommandCode::Arm), message_def(MessageKind::ModeCommand)->signals[0].raw_min);
+  LONGS_EQUAL(static_cast<int>(QueryItem::DriveStates), message_def(MessageKind::Query)->signals[0].raw_max);
+  LONGS_EQUAL(static_cast<int>(MoveOutcome::Retargeted), message_def(MessageKind::MoveResult)->signals[1].raw_max);
+  LONGS_EQUAL(static_cast<int>(LimitKind::Profile), message_def(MessageKind::CheckResult)->signals[3].raw_max);
+  LONGS_EQUAL(static_cast<int>(DriveState402::Unknown), message_def(MessageKind::DriveStates)->signals[5].raw_max);
+  LONGS_EQUAL(static_cast<int>(FrameId::Pivot), message_def(MessageKind::FrameSetPosition)->signals[0].raw_max);
+  LONGS_EQUAL(static_cast<int>(FrameId::Tool), message_def(MessageKind::FrameSetOrientation)->signals[0].raw_max);
+  LONGS_EQUAL(static_cast<int>(JogFrame::Tool), message_def(MessageKind::JogCommand)->signals[6].raw_max);
   // E-stop has the lowest identifier of all (highest priority), all inside 0x010-0x07F.
   for (const MessageDef* m : all_messages()) {
     CHECK(m->id >= 0x010 && m->id <= 0x07F);
@@ -379,10 +421,49 @@ TEST(ProtocolBytes, MoveTargetPosition) {
 }
 
 TEST(ProtocolBytes, OrientationAtTheLimits) {
-  // roll = -1.3 rad -> -130000 -> 2^18 - 130000 = 0x20430; pitch 0; yaw 1.3 -> 130000 = 0x1FBD0; cycle 0xFF:
+  // roll = -1.3 rad -> -130000 -> 2^18 - 130000 = 0x20430; pitch 0; yaw 1.3 -> 130000 = 0x1FBD0; tag 0xFF:
   // 0xFF << 56 | 0x1FBD0 << 36 | 0x20430 = 0xFF1FBD0000020430.
-  LONGS_EQUAL(Result::Ok, encode(PoseActualOrientation{-1.3f, 0.0f, 1.3f, 0xFF}, &f));
-  check_bytes(f, 0x051, {0x30, 0x04, 0x02, 0x00, 0x00, 0xBD, 0x1F, 0xFF});
+  LONGS_EQUAL(Result::Ok, encode(MoveTargetOrientation{-1.3f, 0.0f, 1.3f, 0xFF}, &f));
+  check_bytes(f, 0x02A, {0x30, 0x04, 0x02, 0x00, 0x00, 0xBD, 0x1F, 0xFF});
+}
+
+TEST(ProtocolBytes, TelemetryPoseAtMicroradians) {
+  // pitch = -1.3 rad -> -1300000 µrad -> 2^28 - 1300000 = 0xFEC29E0; yaw 3.2 rad -> 3200000 = 0x30D400 at
+  // bit 28; cycle 0xFF at bit 56: 0xFF030D400FEC29E0.
+  LONGS_EQUAL(Result::Ok, encode(PoseActualPitchYaw{-1.3f, 3.2f, 0xFF}, &f));
+  check_bytes(f, 0x052, {0xE0, 0x29, 0xEC, 0x0F, 0x40, 0x0D, 0x03, 0xFF});
+  PoseActualPitchYaw d;
+  LONGS_EQUAL(Result::Ok, decode(f, &d));
+  DOUBLES_EQUAL(-1.3, d.pitch, 1e-7);
+  DOUBLES_EQUAL(3.2, d.yaw, 1e-7);
+  // One micrometre is one step: 0.123457 m and 0.123458 m differ by one raw count.
+  LONGS_EQUAL(Result::Ok, encode(PoseReferenceXY{0.123457f, 0.123458f, 1}, &f));
+  const uint64_t bits = [&] {
+    uint64_t b = 0;
+    for (int i = 0; i < 8; ++i) b |= uint64_t(f.data[i]) << (8 * i);
+    return b;
+  }();
+  UNSIGNED_LONGS_EQUAL(123457, bits & 0xFFFFFFF);
+  UNSIGNED_LONGS_EQUAL(123458, (bits >> 28) & 0xFFFFFFF);
+}
+
+TEST(ProtocolBytes, JogCommand) {
+  // vx 1 -> 255; vy -1 -> -255 = 2^9 - 255 = 257; vz 0.2 -> 51; frame Tool (bit 54); counter 9 (bit 56).
+  LONGS_EQUAL(Result::Ok, encode(JogCommand{{1.0f, -1.0f, 0.2f, 0, 0, 0}, JogFrame::Tool, 9}, &f));
+  check_bytes(f, 0x01A, {0xFF, 0x02, 0xCE, 0x00, 0x00, 0x00, 0x40, 0x09});
+}
+
+TEST(ProtocolBytes, SoftLimitsAndChecks) {
+  // axis 2 (z), lower -0.005 m -> -5000 -> 2^28 - 5000 = 0xFFFEC78 at bit 8, upper 0.02 -> 20000 = 0x4E20 at 36.
+  LONGS_EQUAL(Result::Ok, encode(SoftLimitSet{2, -0.005f, 0.02f}, &f));
+  check_bytes(f, 0x032, {0x02, 0x78, 0xEC, 0xFF, 0x0F, 0xE2, 0x04, 0x00});
+  LONGS_EQUAL(Result::BadValue, encode(SoftLimitSet{2, 0.02f, -0.005f}, &f));  // lower > upper
+  SoftLimitSet l;
+  LONGS_EQUAL(Result::BadValue, decode(frame(0x032, {0x02, 0x20, 0x4E, 0x00, 0x80, 0xC7, 0xFE, 0xFF}), &l));
+  // CheckResult: move 5, unreachable, OutOfWorkspace, SoftLimit on axis 1, at 0.5 of the path (100).
+  LONGS_EQUAL(Result::Ok, encode(CheckResult{5, false, AckReason::OutOfWorkspace, LimitKind::SoftLimit, 1, 0.5f}, &f));
+  check_bytes(f, 0x043, {0x05, 0x00, 0x01, 0x01, 0x01, 0x64});
+  LONGS_EQUAL(Result::BadValue, encode(CheckResult{5, true, AckReason::OutOfWorkspace, LimitKind::SoftLimit, 1, 0.5f}, &f));
 }
 
 TEST(ProtocolBytes, MoveExecute) {
@@ -520,17 +601,19 @@ TEST(ProtocolRoundTrip, PhysicalPoseValuesWithinHalfAStep) {
       LONGS_EQUAL(tag, d.move_id);
     }
     {
-      LONGS_EQUAL(Result::Ok, encode(PoseReferencePosition{x, y, z, tag}, &f));
-      PoseReferencePosition d;
+      LONGS_EQUAL(Result::Ok, encode(PoseReferenceZRoll{z, a, tag}, &f));
+      PoseReferenceZRoll d;
       LONGS_EQUAL(Result::Ok, decode(f, &d));
-      DOUBLES_EQUAL(z, d.z, tol);
+      DOUBLES_EQUAL(z, d.z, 0.5e-6 + 1e-7);  // telemetry: half a µm step
+      DOUBLES_EQUAL(a, d.roll, 0.5e-6 + 1e-7);
       LONGS_EQUAL(tag, d.cycle);
     }
     {
-      LONGS_EQUAL(Result::Ok, encode(PoseReferenceOrientation{a, b, c, tag}, &f));
-      PoseReferenceOrientation d;
+      LONGS_EQUAL(Result::Ok, encode(PoseActualPitchYaw{b, c, tag}, &f));
+      PoseActualPitchYaw d;
       LONGS_EQUAL(Result::Ok, decode(f, &d));
-      DOUBLES_EQUAL(a, d.roll, tol);
+      DOUBLES_EQUAL(b, d.pitch, 0.5e-6 + 1e-7);
+      DOUBLES_EQUAL(c, d.yaw, 0.5e-6 + 1e-7);
       LONGS_EQUAL(tag, d.cycle);
     }
   }
@@ -539,8 +622,8 @@ TEST(ProtocolRoundTrip, PhysicalPoseValuesWithinHalfAStep) {
 TEST(ProtocolRoundTrip, ExtremesOfEveryPhysicalSignal) {
   CanFrame f;
   for (float v : {-1.0f, 1.0f, 0.0f, -0.00001f, 0.00001f}) {
-    PoseActualPosition d;
-    LONGS_EQUAL(Result::Ok, encode(PoseActualPosition{v, -v, v, 0}, &f));
+    PoseActualXY d;
+    LONGS_EQUAL(Result::Ok, encode(PoseActualXY{v, -v, 0}, &f));
     LONGS_EQUAL(Result::Ok, decode(f, &d));
     DOUBLES_EQUAL(v, d.x, 1e-7);
     DOUBLES_EQUAL(-v, d.y, 1e-7);
@@ -683,8 +766,10 @@ TEST(ProtocolMalformed, EveryReservedBitIsRejected) {
       ++reserved_bits;
     }
   }
-  // MoveExecute 6 (bits 10-15), CommandAck 4 (12-15), Status 2 (22-23), the eight pose halves 2 each (54-55).
-  LONGS_EQUAL(6 + 4 + 2 + 8 * 2, reserved_bits);
+  // MoveExecute and MoveCheck 6 each (bits 10-15), CommandAck 4 (12-15), Status 2 (22-23), the four command pose
+  // halves 2 each (54-55), JogCommand 1 (55), the four frame halves 2 each (62-63), CheckResult 7 (9-15), the two
+  // leg-length frames 1 each (63).
+  LONGS_EQUAL(6 * 2 + 4 + 2 + 4 * 2 + 1 + 4 * 2 + 7 + 2, reserved_bits);
 }
 
 TEST(ProtocolMalformed, EnumValuesOutsideTheirTables) {
@@ -725,10 +810,17 @@ TEST(ProtocolMalformed, RawValuesOutsideTheRange) {
       LONGS_EQUAL(99, p.move_id);  // untouched
     }
   }
-  const MessageDef& mo = *message_def(MessageKind::PoseActualOrientation);
+  const MessageDef& mo = *message_def(MessageKind::MoveTargetOrientation);
   for (int64_t raw : {130001, -130001}) {
     LONGS_EQUAL(Result::OutOfRange,
-                decode_encode(MessageKind::PoseActualOrientation, pack_raw(mo, {0, raw, 0, 0}), &out));
+                decode_encode(MessageKind::MoveTargetOrientation, pack_raw(mo, {0, raw, 0, 0}), &out));
+  }
+  const MessageDef& mt = *message_def(MessageKind::PoseActualZRoll);
+  for (int64_t raw : {3200001, -3200001}) {
+    LONGS_EQUAL(Result::OutOfRange, decode_encode(MessageKind::PoseActualZRoll, pack_raw(mt, {0, raw, 0}), &out));
+  }
+  for (int64_t raw : {4000001, -4000001}) {
+    LONGS_EQUAL(Result::OutOfRange, decode_encode(MessageKind::PoseActualZRoll, pack_raw(mt, {raw, 0, 0}), &out));
   }
   const MessageDef& me = *message_def(MessageKind::MoveExecute);
   for (int64_t raw : {0, 201, 255}) {
@@ -758,10 +850,10 @@ TEST(ProtocolMalformed, NullOutputsAndUntouchedOutputs) {
   CanFrame f;
   LONGS_EQUAL(Result::Ok, encode(SupervisorHeartbeat{1}, &f));
   LONGS_EQUAL(Result::NullArgument, decode(f, static_cast<SupervisorHeartbeat*>(nullptr)));
-  LONGS_EQUAL(Result::NullArgument, decode(f, static_cast<PoseActualPosition*>(nullptr)));
+  LONGS_EQUAL(Result::NullArgument, decode(f, static_cast<PoseActualXY*>(nullptr)));
   LONGS_EQUAL(Result::NullArgument, decode(f, static_cast<Status*>(nullptr)));
   LONGS_EQUAL(Result::NullArgument, encode(SupervisorHeartbeat{1}, nullptr));
-  LONGS_EQUAL(Result::NullArgument, encode(PoseActualPosition{}, nullptr));
+  LONGS_EQUAL(Result::NullArgument, encode(PoseActualXY{}, nullptr));
   // A heartbeat frame is not a status frame: the output keeps its values.
   Status s;
   s.counter = 9;
@@ -771,12 +863,12 @@ TEST(ProtocolMalformed, NullOutputsAndUntouchedOutputs) {
   Rng rng{3};
   for (int i = 0; i < 20000; ++i) {
     CanFrame g;
-    g.id = kIdPoseActualPosition;
+    g.id = kIdPoseActualXY;
     g.dlc = 8;
     const uint64_t bits = rng.next();
     for (int b = 0; b < 8; ++b) g.data[b] = static_cast<uint8_t>(bits >> (8 * b));
-    PoseActualPosition p;
-    if (decode(g, &p) == Result::Ok) CHECK(std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z));
+    PoseActualXY p;
+    if (decode(g, &p) == Result::Ok) CHECK(std::isfinite(p.x) && std::isfinite(p.y));
   }
 }
 
@@ -799,13 +891,22 @@ TEST(ProtocolEncodeRange, PositionsAndAngles) {
   for (float bad : {1.00001f, -1.00001f, 2.0f, -100.0f, 1e30f, nan, inf, -inf}) {
     LONGS_EQUAL(Result::OutOfRange, encode(MoveTargetPosition{bad, 0, 0, 0}, &f));
     LONGS_EQUAL(Result::OutOfRange, encode(StreamSetpointPosition{0, bad, 0, 0}, &f));
-    LONGS_EQUAL(Result::OutOfRange, encode(PoseActualPosition{0, 0, bad, 0}, &f));
+    LONGS_EQUAL(Result::OutOfRange, encode(FrameSetPosition{FrameId::Tool, 0, bad, 0}, &f));
     untouched();
   }
   for (float bad : {1.30001f, -1.30001f, 3.1416f, nan, inf}) {
     LONGS_EQUAL(Result::OutOfRange, encode(MoveTargetOrientation{bad, 0, 0, 0}, &f));
     LONGS_EQUAL(Result::OutOfRange, encode(StreamSetpointOrientation{0, bad, 0, 0}, &f));
-    LONGS_EQUAL(Result::OutOfRange, encode(PoseReferenceOrientation{0, 0, bad, 0}, &f));
+    LONGS_EQUAL(Result::OutOfRange, encode(FrameSetOrientation{FrameId::Work, 0, bad, 0}, &f));
+    untouched();
+  }
+  for (float bad : {4.000001f, -4.000001f, 16.0f, nan, inf}) {
+    LONGS_EQUAL(Result::OutOfRange, encode(PoseActualXY{bad, 0, 0}, &f));
+    LONGS_EQUAL(Result::OutOfRange, encode(SoftLimitSet{0, bad, 20.0f}, &f));
+    untouched();
+  }
+  for (float bad : {3.200002f, -3.200002f, 6.3f, nan}) {
+    LONGS_EQUAL(Result::OutOfRange, encode(PoseReferencePitchYaw{0, bad, 0}, &f));
     untouched();
   }
 }
@@ -838,7 +939,7 @@ TEST(ProtocolEncodeRange, EnumsOutsideTheirTablesAndInconsistentAck) {
   LONGS_EQUAL(Result::BadValue, encode(CommandAck{0x28, true, AckReason::Busy, 0}, &f));
   LONGS_EQUAL(Result::BadValue, encode(CommandAck{0x28, false, AckReason::None, 0}, &f));
   Status s;
-  s.state = static_cast<ControllerState>(10);
+  s.state = static_cast<ControllerState>(11);
   LONGS_EQUAL(Result::BadValue, encode(s, &f));
   s = Status{};
   s.fault = static_cast<FaultCode>(15);
@@ -846,6 +947,13 @@ TEST(ProtocolEncodeRange, EnumsOutsideTheirTablesAndInconsistentAck) {
   s = Status{};
   s.controller = static_cast<ControllerType>(2);
   LONGS_EQUAL(Result::BadValue, encode(s, &f));
+  LONGS_EQUAL(Result::BadValue, encode(FrameSetOrientation{FrameId::Pivot, 0, 0, 0}, &f));  // a pivot is a point
+  LONGS_EQUAL(Result::BadValue, encode(SoftLimitSet{6, 0, 0}, &f));
+  LONGS_EQUAL(Result::BadValue, encode(Query{static_cast<QueryItem>(6), 0}, &f));
+  LONGS_EQUAL(Result::BadValue, encode(JogCommand{{0, 0, 0, 0, 0, 0}, static_cast<JogFrame>(2), 0}, &f));
+  DriveStates d;
+  d.drive[3] = static_cast<DriveState402>(9);
+  LONGS_EQUAL(Result::BadValue, encode(d, &f));
   untouched();
 }
 
@@ -864,10 +972,26 @@ TEST(ProtocolClassify, EveryOwnIdentifier) {
   LONGS_EQUAL(MessageKind::MoveExecute, classify(0x02Bu));
   LONGS_EQUAL(MessageKind::CommandAck, classify(0x040u));
   LONGS_EQUAL(MessageKind::Status, classify(0x041u));
-  LONGS_EQUAL(MessageKind::PoseActualPosition, classify(0x050u));
-  LONGS_EQUAL(MessageKind::PoseActualOrientation, classify(0x051u));
-  LONGS_EQUAL(MessageKind::PoseReferencePosition, classify(0x052u));
-  LONGS_EQUAL(MessageKind::PoseReferenceOrientation, classify(0x053u));
+  LONGS_EQUAL(MessageKind::JogCommand, classify(0x01Au));
+  LONGS_EQUAL(MessageKind::MoveCheck, classify(0x02Cu));
+  LONGS_EQUAL(MessageKind::FrameSetPosition, classify(0x030u));
+  LONGS_EQUAL(MessageKind::FrameSetOrientation, classify(0x031u));
+  LONGS_EQUAL(MessageKind::SoftLimitSet, classify(0x032u));
+  LONGS_EQUAL(MessageKind::Query, classify(0x033u));
+  LONGS_EQUAL(MessageKind::MoveResult, classify(0x042u));
+  LONGS_EQUAL(MessageKind::CheckResult, classify(0x043u));
+  LONGS_EQUAL(MessageKind::PoseActualXY, classify(0x050u));
+  LONGS_EQUAL(MessageKind::PoseActualZRoll, classify(0x051u));
+  LONGS_EQUAL(MessageKind::PoseActualPitchYaw, classify(0x052u));
+  LONGS_EQUAL(MessageKind::PoseReferenceXY, classify(0x053u));
+  LONGS_EQUAL(MessageKind::PoseReferenceZRoll, classify(0x054u));
+  LONGS_EQUAL(MessageKind::PoseReferencePitchYaw, classify(0x055u));
+  LONGS_EQUAL(MessageKind::FrameReportPosition, classify(0x058u));
+  LONGS_EQUAL(MessageKind::FrameReportOrientation, classify(0x059u));
+  LONGS_EQUAL(MessageKind::SoftLimitReport, classify(0x05Au));
+  LONGS_EQUAL(MessageKind::LegLengths123, classify(0x05Bu));
+  LONGS_EQUAL(MessageKind::LegLengths456, classify(0x05Cu));
+  LONGS_EQUAL(MessageKind::DriveStates, classify(0x05Du));
   LONGS_EQUAL(MessageKind::CycleStats, classify(0x060u));
   for (const MessageDef* m : all_messages()) LONGS_EQUAL(m->kind, classify(m->id));
 }
@@ -882,7 +1006,7 @@ TEST(ProtocolClassify, CanopenAndEverythingElseIsNotOurs) {
       LONGS_EQUAL(id, message_def(k)->id);
     }
   }
-  LONGS_EQUAL(15, ours);
+  LONGS_EQUAL(31, ours);
   // The CANopen predefined connection set for node-ids 1..127.
   LONGS_EQUAL(MessageKind::None, classify(0x000u));  // NMT
   LONGS_EQUAL(MessageKind::None, classify(0x080u));  // SYNC

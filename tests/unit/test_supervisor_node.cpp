@@ -65,19 +65,50 @@ TEST(SupervisorNode, KeepsTheLastSixteenAcksAndFindsTheFirstAnswerAfterAMark) {
   CHECK_EQUAL(0, node.ack_after(20, protocol::kIdModeCommand).acked_id);  // nothing after the last
 }
 
-TEST(SupervisorNode, AssemblesOneTelemetryRowFromTheFourPoseFrames) {
+TEST(SupervisorNode, AssemblesOneTelemetryRowFromTheSixPoseFramesOfOneCycle) {
   node.heartbeat = false;
   Rows rows;
   node.listener = &rows;
-  bus.inbox.push_back(frame_of(protocol::PoseActualPosition{0.01f, -0.02f, 0.54f, 5}));
-  bus.inbox.push_back(frame_of(protocol::PoseActualOrientation{0.1f, -0.05f, 0.2f, 5}));
-  bus.inbox.push_back(frame_of(protocol::PoseReferencePosition{0.011f, -0.021f, 0.541f, 5}));
-  bus.inbox.push_back(frame_of(protocol::PoseReferenceOrientation{0.11f, -0.051f, 0.21f, 5}));
+  // A stray frame of cycle 4 first: it starts a row that cycle 5's frames replace.
+  bus.inbox.push_back(frame_of(protocol::PoseReferencePitchYaw{0.5f, 0.5f, 4}));
+  bus.inbox.push_back(frame_of(protocol::PoseActualXY{0.010001f, -0.020003f, 5}));
+  bus.inbox.push_back(frame_of(protocol::PoseActualZRoll{0.540007f, 0.1f, 5}));
+  bus.inbox.push_back(frame_of(protocol::PoseActualPitchYaw{-0.05f, 0.2f, 5}));
+  bus.inbox.push_back(frame_of(protocol::PoseReferenceXY{0.011f, -0.021f, 5}));
+  bus.inbox.push_back(frame_of(protocol::PoseReferenceZRoll{0.541f, 0.11f, 5}));
+  bus.inbox.push_back(frame_of(protocol::PoseReferencePitchYaw{-0.051f, 0.21f, 5}));
+  // A lone frame of cycle 6 completes nothing.
+  bus.inbox.push_back(frame_of(protocol::PoseActualXY{0.3f, 0.3f, 6}));
   node.cycle(8000);
-  CHECK_EQUAL(4, rows.frames);
+  CHECK_EQUAL(8, rows.frames);
   CHECK_EQUAL(1, int(rows.rows.size()));
   const sim::TelemetryRow& r = rows.rows[0];
   CHECK_EQUAL(8000u, r.time_us);
-  DOUBLES_EQUAL(0.54, r.actual[2], 1e-5);  // the wire's 10 µm step
-  DOUBLES_EQUAL(-0.051, r.reference[4], 1e-5);
+  CHECK_EQUAL(5, r.cycle);
+  DOUBLES_EQUAL(0.540007, r.actual[2], 0.6e-6);  // the wire's 1 µm step
+  DOUBLES_EQUAL(-0.020003, r.actual[1], 0.6e-6);
+  DOUBLES_EQUAL(-0.051, r.reference[4], 0.6e-6);
+  DOUBLES_EQUAL(0.21, r.reference[5], 0.6e-6);
+}
+
+TEST(SupervisorNode, KeepsTheLatestReportOfEachKind) {
+  node.heartbeat = false;
+  bus.inbox.push_back(frame_of(protocol::MoveResult{7, protocol::MoveOutcome::InPosition, 2e-6f, 3e-6f}));
+  bus.inbox.push_back(frame_of(protocol::FrameReportPosition{protocol::FrameId::Tool, 0.0f, 0.0f, 0.1f}));
+  bus.inbox.push_back(frame_of(protocol::FrameReportOrientation{protocol::FrameId::Tool, 0.0f, 0.0f, 0.5f}));
+  for (uint8_t a = 0; a < 6; ++a) bus.inbox.push_back(frame_of(protocol::SoftLimitReport{a, -0.01f * a, 0.02f}));
+  bus.inbox.push_back(frame_of(protocol::LegLengths123{{0.61f, 0.62f, 0.63f}}));
+  bus.inbox.push_back(frame_of(protocol::LegLengths456{{0.64f, 0.65f, 0.66f}}));
+  node.cycle(4000);
+  const sim::Reports& r = node.reports();
+  CHECK_EQUAL(1u, r.move_results);
+  CHECK_EQUAL(7, r.move_result.move_id);
+  DOUBLES_EQUAL(3e-6, r.move_result.orientation_error, 1e-9);
+  CHECK_EQUAL(1u, r.frame_reports);
+  DOUBLES_EQUAL(0.1, r.frame[1][2], 1e-6);
+  DOUBLES_EQUAL(0.5, r.frame[1][5], 1e-6);
+  CHECK_EQUAL(1u, r.limit_reports);
+  DOUBLES_EQUAL(-0.05, r.lower[5], 1e-6);
+  CHECK_EQUAL(1u, r.leg_reports);
+  DOUBLES_EQUAL(0.66, r.legs[5], 1e-6);
 }

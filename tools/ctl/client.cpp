@@ -20,6 +20,13 @@ constexpr const char* kAxisNames[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
 /// Display scale: mm for positions, degrees for angles.
 double shown(int axis, double si) { return axis < 3 ? si * 1e3 : si * kDeg; }
 double from_shown(int axis, double v) { return axis < 3 ? v * 1e-3 : v / kDeg; }
+/// An axis as a person reads it, at the telemetry's resolution (1 µm, 1 µrad): mm with 3 decimals,
+/// degrees with 5 (0.17 µrad); `extra` more digits for an error.
+std::string fixed_shown(int axis, double si, int extra = 0) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision((axis < 3 ? 3 : 5) + extra) << shown(axis, si);
+  return o.str();
+}
 
 const char* state_name(ControllerState s) { return protocol::value_name(MessageKind::Status, "State", int32_t(s)); }
 const char* fault_name(protocol::FaultCode f) {
@@ -175,8 +182,7 @@ int Client::status() {
   out_ << describe(node_.last_status()) << "\n";
   if (rows_ > before) {
     out_ << "pose";
-    for (int i = 0; i < 6; ++i)
-      out_ << " " << kAxisNames[i] << " " << std::fixed << std::setprecision(3) << shown(i, last_row_.actual[i]);
+    for (int i = 0; i < 6; ++i) out_ << " " << kAxisNames[i] << " " << fixed_shown(i, last_row_.actual[i]);
     out_ << " (mm, deg)\n";
   }
   return faulted() ? exit_code::kFault : exit_code::kDone;
@@ -296,7 +302,7 @@ int Client::move(const MoveRequest& m) {
   out_ << "done in " << std::fixed << std::setprecision(2) << double(now_ - start) / 1e6 << " s"
        << (node_.last_status().in_position ? ", in position" : ", NOT in position") << "; final error";
   for (int i = 0; i < 6; ++i)
-    out_ << " " << kAxisNames[i] << " " << std::setprecision(4) << shown(i, double(last_row_.actual[i]) - target[i]);
+    out_ << " " << kAxisNames[i] << " " << fixed_shown(i, double(last_row_.actual[i]) - target[i], 1);
   out_ << " (mm, deg)\n";
   return exit_code::kDone;
 }
@@ -358,8 +364,10 @@ int Client::watch(RecordSink* csv, double seconds) {
     if (csv != nullptr) {
       std::ostringstream row;
       row << std::setprecision(9) << double(r.time_us - start) / 1e6;
-      for (float v : r.reference) row << "," << v;
-      for (float v : r.actual) row << "," << v;
+      // SI units at 0.1 µm / 0.1 µrad: the telemetry's 1 µm steps survive the text.
+      row << std::fixed << std::setprecision(7);
+      for (float v : r.reference) row << "," << double(v);
+      for (float v : r.actual) row << "," << double(v);
       row << "," << state_name(s.state) << "," << fault_name(s.fault) << "\n";
       csv->line(row.str());
       if (now_ - flushed >= 1000000) {
@@ -370,7 +378,7 @@ int Client::watch(RecordSink* csv, double seconds) {
     }
     if (terminal_) out_ << "\r\033[K";
     out_ << std::fixed << std::setprecision(3) << double(r.time_us - start) / 1e6 << " s " << state_name(s.state);
-    for (int i = 0; i < 6; ++i) out_ << " " << kAxisNames[i] << " " << std::setprecision(3) << shown(i, r.actual[i]);
+    for (int i = 0; i < 6; ++i) out_ << " " << kAxisNames[i] << " " << fixed_shown(i, r.actual[i]);
     if (s.fault != protocol::FaultCode::None) out_ << " fault " << fault_name(s.fault);
     if (terminal_) {
       out_ << std::flush;
