@@ -32,6 +32,7 @@ constexpr void each_field(C& c, Field& f) {
   for (auto& v : c.pi_kp) f(v);
   for (auto& v : c.pi_ki) f(v);
   f(c.homing_speed);
+  for (auto& v : c.pivot) f(v);
   f(c.bitrate);
   f(c.supervisor_heartbeat_timeout_ms);
   f(c.drive_heartbeat_ms);
@@ -57,7 +58,7 @@ constexpr size_t payload_bytes() {
 static_assert(payload_bytes() == kConfigBlockPayloadBytes, "the field list and the documented layout disagree");
 // A tripwire for a field added to FirmwareConfig but not to each_field (and the layout, and the format
 // version). Both the host and the Cortex-M ABI align these types to their size.
-static_assert(sizeof(FirmwareConfig) == 420, "FirmwareConfig changed: update the configuration block's format");
+static_assert(sizeof(FirmwareConfig) == 432, "FirmwareConfig changed: update the configuration block's format");
 
 struct Encode {
   LeWriter w;
@@ -89,6 +90,8 @@ ConfigBlockError invalid(FirmwareConfigError e) {
       return ConfigBlockError::BadRate;
     case FirmwareConfigError::BusOverload:
       return ConfigBlockError::BusOverload;
+    case FirmwareConfigError::BadPivot:
+      return ConfigBlockError::BadPivot;
   }
   return ConfigBlockError::BadGeometry;
 }
@@ -117,6 +120,8 @@ const char* to_string(ConfigBlockError e) {
       return to_string(FirmwareConfigError::BadRate);
     case ConfigBlockError::BusOverload:
       return to_string(FirmwareConfigError::BusOverload);
+    case ConfigBlockError::BadPivot:
+      return to_string(FirmwareConfigError::BadPivot);
   }
   return "unknown";
 }

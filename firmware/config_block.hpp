@@ -11,7 +11,7 @@
 //     6  u16 reserved        0
 //     8  u32 payload bytes   kConfigBlockPayloadBytes
 //    12  u32 CRC-32          of the payload (crc32() of platform/gain_table.hpp)
-//   payload, 414 bytes: the FirmwareConfig fields, floats first, then the integers, so that every
+//   payload, 426 bytes: the FirmwareConfig fields, floats first, then the integers, so that every
 //   field lies at a multiple of its size; arrays element by element, joints [i][x, y, z]
 //    16  f32 base_joints[6][3]                       m
 //    88  f32 platform_joints[6][3]                   m
@@ -26,14 +26,16 @@
 //   356  f32 bus_load_limit
 //   360  f32 pi_kp[6], pi_ki[6]                      (24 bytes each)
 //   408  f32 homing_speed
-//   412  u32 bitrate                                 bit/s
-//   416  u32 supervisor_heartbeat_timeout_ms
-//   420  u16 drive_heartbeat_ms
-//   422  u8  node_id[6]
-//   428  u8  tpdo_missing_cycles
-//   429  u8  telemetry_divider
-//   430  end
-// A change of FirmwareConfig's fields is a new format version.
+//   412  f32 pivot[3]                                m, platform frame [x, y, z]   (format version 2)
+//   424  u32 bitrate                                 bit/s
+//   428  u32 supervisor_heartbeat_timeout_ms
+//   432  u16 drive_heartbeat_ms
+//   434  u8  node_id[6]
+//   440  u8  tpdo_missing_cycles
+//   441  u8  telemetry_divider
+//   442  end
+// A change of FirmwareConfig's fields is a new format version. Version 2 added pivot[3] (12 bytes at
+// 412, the integers after it 12 bytes on); a version 1 block (414-byte payload) is refused (BadVersion).
 #pragma once
 
 #include <cstddef>
@@ -44,9 +46,9 @@
 namespace sixdof {
 
 constexpr uint32_t kConfigBlockMagic = 0x46433653u;
-constexpr uint16_t kConfigBlockFormatVersion = 1;
+constexpr uint16_t kConfigBlockFormatVersion = 2;
 constexpr size_t kConfigBlockHeaderBytes = 16;
-constexpr size_t kConfigBlockPayloadBytes = 414;
+constexpr size_t kConfigBlockPayloadBytes = 426;
 constexpr size_t kConfigBlockBytes = kConfigBlockHeaderBytes + kConfigBlockPayloadBytes;
 
 enum class ConfigBlockError : uint8_t {
@@ -61,6 +63,7 @@ enum class ConfigBlockError : uint8_t {
   BadDrives,
   BadRate,
   BusOverload,
+  BadPivot,
 };
 
 const char* to_string(ConfigBlockError e);

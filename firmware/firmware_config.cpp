@@ -18,6 +18,8 @@ const char* to_string(FirmwareConfigError e) {
       return "bad control rate or bit rate";
     case FirmwareConfigError::BusOverload:
       return "bus load above the limit";
+    case FirmwareConfigError::BadPivot:
+      return "pivot not finite or more than 0.5 m from the platform origin";
   }
   return "unknown";
 }
@@ -51,6 +53,9 @@ FirmwareConfigError validate(const FirmwareConfig& c) {
   }
   if (!(c.max_leg_velocity > 0) || !finite(c.max_leg_velocity)) return FirmwareConfigError::BadLimits;
   if (!(c.homing_speed > 0) || !(c.homing_speed <= 1)) return FirmwareConfigError::BadLimits;
+  for (const float v : c.pivot) {
+    if (!(std::fabs(v) <= kMaxPivotOffset)) return FirmwareConfigError::BadPivot;  // also NaN
+  }
   if (c.drive_heartbeat_ms == 0 || c.drive_heartbeat_ms > 5000) return FirmwareConfigError::BadDrives;
   if (c.tpdo_missing_cycles == 0 || c.tpdo_missing_cycles > 100) return FirmwareConfigError::BadDrives;
   if (!(c.ts > 0) || c.ts > 1 || c.bitrate == 0 || c.telemetry_divider == 0) return FirmwareConfigError::BadRate;

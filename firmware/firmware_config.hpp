@@ -13,6 +13,9 @@
 
 namespace sixdof {
 
+/// m: every component of FirmwareConfig::pivot lies within ± this of the platform origin.
+constexpr float kMaxPivotOffset = 0.5f;
+
 struct FirmwareConfig {
   // Geometry (m, rad) — as in the platform file.
   float base_joints[6][3] = {};
@@ -22,6 +25,10 @@ struct FirmwareConfig {
   float max_condition = 1000;
   float home[6] = {};
   float workspace_half_range[6] = {};  ///< commands outside home ± this are refused
+  /// The pivot: the centre of rotation of the operator's moves, a point fixed to the platform, in
+  /// platform-frame coordinates (m): the tool tip, the centre of a sample. Each component within
+  /// ±kMaxPivotOffset; the default, the platform origin.
+  float pivot[3] = {};
   // Motion limits per axis (SI) and the drives' speed limit.
   float max_velocity[6] = {}, max_acceleration[6] = {}, max_jerk[6] = {};
   float max_leg_velocity = 0;
@@ -49,6 +56,7 @@ enum class FirmwareConfigError : uint8_t {
   BadDrives,    ///< node-ids not 1..127 and distinct, scaling not positive, heartbeat not 1..5000 ms
   BadRate,      ///< ts not in (0, 1] s, bitrate not positive
   BusOverload,  ///< the cycle's frames exceed bus_load_limit at this rate
+  BadPivot,     ///< a pivot component not finite or beyond ±kMaxPivotOffset of the platform origin
 };
 
 const char* to_string(FirmwareConfigError e);

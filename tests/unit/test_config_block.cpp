@@ -2,6 +2,7 @@
 // kind of damage is refused with its reason (and leaves the output alone), a block that decodes but
 // fails validate() is refused, and the byte order and offsets are the documented ones. (That the
 // checked-in config_block.bin is what sixdof-configgen makes of default.toml: test_configgen.cpp.)
+#include <cmath>
 #include <cstring>
 
 #include "firmware/config_block.hpp"
@@ -28,6 +29,9 @@ FirmwareConfig distinct_config() {
   c.supervisor_heartbeat_timeout_ms = 250;
   c.telemetry_divider = 2;
   c.homing_speed = 0.3f;
+  c.pivot[0] = 0.01f;
+  c.pivot[1] = -0.02f;
+  c.pivot[2] = 0.15f;
   c.base_joint_min_cos = 0.1f;
   c.platform_joint_min_cos = 0.2f;
   return c;
@@ -64,6 +68,7 @@ void check_same(const FirmwareConfig& a, const FirmwareConfig& b) {
   CHECK_EQUAL(a.supervisor_heartbeat_timeout_ms, b.supervisor_heartbeat_timeout_ms);
   CHECK_EQUAL(a.telemetry_divider, b.telemetry_divider);
   CHECK_EQUAL(a.homing_speed, b.homing_speed);
+  for (int k = 0; k < 3; ++k) CHECK_EQUAL(a.pivot[k], b.pivot[k]);
 }
 
 struct Block {
@@ -108,24 +113,31 @@ TEST(ConfigBlock, DefaultAndDistinctConfigurationsRoundTrip) {
 
 TEST(ConfigBlock, ByteOrderAndOffsetsAreTheDocumentedOnes) {
   const Block b(distinct_config());
-  const uint8_t magic[] = {'S', '6', 'C', 'F', 0x01, 0x00, 0x00, 0x00, 0x9E, 0x01, 0x00, 0x00};  // 414 payload bytes
+  // Format version 2, 426 payload bytes.
+  const uint8_t magic[] = {'S', '6', 'C', 'F', 0x02, 0x00, 0x00, 0x00, 0xAA, 0x01, 0x00, 0x00};
   MEMCMP_EQUAL(magic, b.bytes, sizeof magic);
-  const uint32_t crc = crc32(b.bytes + 16, 414);
+  const uint32_t crc = crc32(b.bytes + 16, 426);
   const uint8_t crc_bytes[] = {uint8_t(crc), uint8_t(crc >> 8), uint8_t(crc >> 16), uint8_t(crc >> 24)};
   MEMCMP_EQUAL(crc_bytes, b.bytes + 12, 4);
-  // base_joints[0][0] first; ts = 0.005f = 0x3BA3D70A at 352; bitrate 500000 = 0x0007A120 at 412;
-  // drive_heartbeat_ms 60 at 420; node_id 11..16 at 422; tpdo_missing_cycles, telemetry_divider last.
+  // base_joints[0][0] first; ts = 0.005f = 0x3BA3D70A at 352; pivot at 412 (0.15f = 0x3E19999A last);
+  // bitrate 500000 = 0x0007A120 at 424; drive_heartbeat_ms 60 at 432; node_id 11..16 at 434;
+  // tpdo_missing_cycles, telemetry_divider last.
   const FirmwareConfig c = distinct_config();
   CHECK_EQUAL(c.base_joints[0][0], get_f32(b.bytes + 16));
   CHECK_EQUAL(c.base_joints[0][1], get_f32(b.bytes + 20));
   CHECK_EQUAL(c.homing_speed, get_f32(b.bytes + 408));
+  CHECK_EQUAL(c.pivot[0], get_f32(b.bytes + 412));
+  CHECK_EQUAL(c.pivot[1], get_f32(b.bytes + 416));
+  CHECK_EQUAL(c.pivot[2], get_f32(b.bytes + 420));
+  const uint8_t pivot_z[] = {0x9A, 0x99, 0x19, 0x3E};
+  MEMCMP_EQUAL(pivot_z, b.bytes + 420, 4);
   const uint8_t ts[] = {0x0A, 0xD7, 0xA3, 0x3B};
   MEMCMP_EQUAL(ts, b.bytes + 352, 4);
   const uint8_t bitrate[] = {0x20, 0xA1, 0x07, 0x00};
-  MEMCMP_EQUAL(bitrate, b.bytes + 412, 4);
+  MEMCMP_EQUAL(bitrate, b.bytes + 424, 4);
   const uint8_t tail[] = {60, 0, 11, 12, 13, 14, 15, 16, 3, 2};
-  MEMCMP_EQUAL(tail, b.bytes + 420, sizeof tail);
-  CHECK_EQUAL(430u, kConfigBlockBytes);
+  MEMCMP_EQUAL(tail, b.bytes + 432, sizeof tail);
+  CHECK_EQUAL(442u, kConfigBlockBytes);
 }
 
 TEST(ConfigBlock, EachKindOfDamageIsRefused) {
@@ -142,8 +154,14 @@ TEST(ConfigBlock, EachKindOfDamageIsRefused) {
   }
   {
     Block b(c);
-    b.bytes[4] = 2;  // format version 2
+    b.bytes[4] = 3;  // format version 3
     check_refused(b, ConfigBlockError::BadVersion);
+  }
+  {
+    Block b(c);
+    b.bytes[4] = 1;     // format version 1: a block from before the pivot, 12 bytes shorter
+    b.bytes[8] = 0x9E;  // its 414 payload bytes
+    check_refused(b, ConfigBlockError::BadVersion, kConfigBlockBytes - 12);
   }
   {
     const Block b(c);
@@ -155,7 +173,7 @@ TEST(ConfigBlock, EachKindOfDamageIsRefused) {
   }
   {
     Block b(c);
-    b.bytes[8] = 0x9F;  // the header claims 415 payload bytes
+    b.bytes[8] = 0xAB;  // the header claims 427 payload bytes
     check_refused(b, ConfigBlockError::BadSize, kConfigBlockBytes + 1);
   }
   {
@@ -191,7 +209,20 @@ TEST(ConfigBlock, ABlockThatDecodesButIsInvalidIsRefused) {
     c = good;
     c.ts = 0.002f;
     check_refused(Block(c), ConfigBlockError::BusOverload);
+    c = good;
+    c.pivot[2] = 0.6f;
+    check_refused(Block(c), ConfigBlockError::BadPivot);
+    c = good;
+    c.pivot[0] = NAN;
+    check_refused(Block(c), ConfigBlockError::BadPivot);
+  }
+  {
+    Block b(good);
+    put_f32(b.bytes + 416, -0.75f);  // pivot y, with a correct CRC
+    b.reseal();
+    check_refused(b, ConfigBlockError::BadPivot);
   }
   STRCMP_EQUAL("bad control rate or bit rate", to_string(ConfigBlockError::BadRate));
   STRCMP_EQUAL("CRC mismatch", to_string(ConfigBlockError::BadCrc));
+  STRCMP_EQUAL("pivot not finite or more than 0.5 m from the platform origin", to_string(ConfigBlockError::BadPivot));
 }

@@ -37,6 +37,7 @@ TEST(FirmwareConfig, GeneratedHeaderIsWhatTheGeneratorProduces) {
     DOUBLES_EQUAL(expected.counts_per_metre[i], compiled.counts_per_metre[i], 0);
     DOUBLES_EQUAL(expected.offset_m[i], compiled.offset_m[i], 0);
   }
+  for (int k = 0; k < 3; ++k) DOUBLES_EQUAL(expected.pivot[k], compiled.pivot[k], 0);
   DOUBLES_EQUAL(expected.leg_min, compiled.leg_min, 0);
   DOUBLES_EQUAL(expected.leg_max, compiled.leg_max, 0);
   DOUBLES_EQUAL(expected.base_joint_min_cos, compiled.base_joint_min_cos, 0);
@@ -109,6 +110,28 @@ TEST(FirmwareConfig, BrokenDriveAndControlSectionsAreRefused) {
   CHECK_EQUAL(40, drive_master_config(c).tpdo_missing_cycles);
 }
 
+TEST(FirmwareConfig, ThePivotReachesTheConfigurationAndItsBlock) {
+  const std::string ok = test::default_config_text();
+  const std::string from = "pivot = [0.0, 0.0, 0.0]";
+  CHECK_TRUE(ok.find(from) != std::string::npos);
+  const test::ScratchFile f(test::replaced(ok, from, "pivot = [0.01, -0.02, 0.125]"));
+  const FirmwareConfig c = firmware_config(load_platform_config(f.path()));
+  CHECK_EQUAL(0.01f, c.pivot[0]);
+  CHECK_EQUAL(-0.02f, c.pivot[1]);
+  CHECK_EQUAL(0.125f, c.pivot[2]);
+  CHECK_TRUE(validate(c) == FirmwareConfigError::None);
+  const std::vector<uint8_t> block = config_block(c);
+  FirmwareConfig back;
+  CHECK_TRUE(parse_config_block(block.data(), block.size(), &back) == ConfigBlockError::None);
+  for (int k = 0; k < 3; ++k) CHECK_EQUAL(c.pivot[k], back.pivot[k]);
+  const std::string header = firmware_config_header(c, "p.toml");
+  STRCMP_CONTAINS("  c.pivot[0] = 0.01f;\n  c.pivot[1] = -0.02f;\n  c.pivot[2] = 0.125f;\n", header.c_str());
+  // Without the key: the platform origin.
+  const test::ScratchFile none(test::replaced(ok, from, ""));
+  const FirmwareConfig origin = firmware_config(load_platform_config(none.path()));
+  for (int k = 0; k < 3; ++k) CHECK_EQUAL(0.0f, origin.pivot[k]);
+}
+
 TEST(FirmwareConfig, EveryValueAtTheEndOfItsRangeIsAFiniteFloat) {
   // The firmware stores these as float: 1e308 would be inf there. At the ends of their documented ranges
   // the platform file's values still convert to finite floats that the firmware accepts.
@@ -123,7 +146,8 @@ TEST(FirmwareConfig, EveryValueAtTheEndOfItsRangeIsAFiniteFloat) {
                                                         {"pi_ki = [5.0,", "pi_ki = [1e6,"},
                                                         {"max_condition = 200", "max_condition = 1e7"},
                                                         {"bus_load_limit = 0.5", "bus_load_limit = 1"},
-                                                        {"homing_speed = 0.2", "homing_speed = 1"}}) {
+                                                        {"homing_speed = 0.2", "homing_speed = 1"},
+                                                        {"pivot = [0.0, 0.0, 0.0]", "pivot = [0.5, -0.5, 0.5]"}}) {
     CHECK_TRUE(top.find(from) != std::string::npos);
     top = test::replaced(top, from, to);
   }
@@ -137,5 +161,6 @@ TEST(FirmwareConfig, EveryValueAtTheEndOfItsRangeIsAFiniteFloat) {
   DOUBLES_EQUAL(1e6, c.max_jerk[0], 0);
   DOUBLES_EQUAL(1e7, c.max_condition, 0);
   DOUBLES_EQUAL(1e9, c.counts_per_metre[0], 0);
+  CHECK_EQUAL(-0.5f, c.pivot[1]);  // the pivot's ends are the firmware's (validate() accepts them)
   CHECK_TRUE(std::isfinite(c.max_leg_velocity) && std::isfinite(bus_load(c)));
 }

@@ -59,3 +59,22 @@ TEST(FirmwareConfig, EachBadValueIsRefused) {
   CHECK_TRUE(validate(c) == FirmwareConfigError::BadRate);
   STRCMP_EQUAL("bus load above the limit", to_string(FirmwareConfigError::BusOverload));
 }
+
+TEST(FirmwareConfig, APivotBeyondHalfAMetreOrNotFiniteIsRefused) {
+  const FirmwareConfig good = generated::default_firmware_config();
+  for (int k = 0; k < 3; ++k) CHECK_EQUAL(0.0f, good.pivot[k]);  // default.toml: the platform origin
+  FirmwareConfig c = good;
+  c.pivot[0] = 0.5f;
+  c.pivot[1] = -0.5f;
+  c.pivot[2] = 0.12f;  // a tool tip 120 mm above the top plate
+  CHECK_TRUE(validate(c) == FirmwareConfigError::None);
+  for (const float bad : {0.6f, -0.5001f, NAN, INFINITY, -INFINITY}) {
+    for (int k = 0; k < 3; ++k) {
+      c = good;
+      c.pivot[k] = bad;
+      CHECK_TRUE(validate(c) == FirmwareConfigError::BadPivot);
+    }
+  }
+  STRCMP_EQUAL("pivot not finite or more than 0.5 m from the platform origin",
+               to_string(FirmwareConfigError::BadPivot));
+}

@@ -33,6 +33,41 @@ TEST(PlatformConfig, DefaultFileIsARealisticPlatform) {
   DOUBLES_EQUAL(0.35, c.workspace.half_range(5), 0);
   DOUBLES_EQUAL(0.25, c.motion.velocity[2], 0);
   CHECK_EQUAL(2, c.mpr.degree);
+  CHECK_TRUE(c.pivot == Vector3<double>::Zero());  // the platform origin
+}
+
+TEST(PlatformConfig, ThePivotIsAPlatformPointWithinHalfAMetre) {
+  const std::string ok = test::default_config_text();
+  const std::string from = "pivot = [0.0, 0.0, 0.0]";
+  CHECK_TRUE(ok.find(from) != std::string::npos);
+  {
+    const test::ScratchFile f(replaced(ok, from, "pivot = [0.5, -0.5, 0.12]"));  // integers are numbers too
+    const PlatformConfig c = load_platform_config(f.path());
+    CHECK_TRUE(c.pivot == Vector3<double>(0.5, -0.5, 0.12));
+  }
+  {
+    const test::ScratchFile f(replaced(ok, from, ""));  // optional
+    CHECK_TRUE(load_platform_config(f.path()).pivot == Vector3<double>::Zero());
+  }
+  {  // beside [geometry.symmetric]
+    const size_t begin = ok.find("[geometry]"), end = ok.find("[limits]");
+    const test::ScratchFile f(ok.substr(0, begin) +
+                              "[geometry]\npivot = [0, 0.01, 0.2]\n\n[geometry.symmetric]\nbase_radius = 0.5\n"
+                              "base_half_angle = 0.20944\nplatform_radius = 0.3\nplatform_half_angle = 0.20944\n\n" +
+                              ok.substr(end));
+    CHECK_TRUE(load_platform_config(f.path()).pivot == Vector3<double>(0, 0.01, 0.2));
+  }
+  STRCMP_CONTAINS("[geometry] pivot[2]: each component must be within ±0.5 m of the platform origin, not 0.6",
+                  load_error(replaced(ok, from, "pivot = [0.0, 0.0, 0.6]")).c_str());
+  STRCMP_CONTAINS("[geometry] pivot[0]: each component must be within ±0.5 m of the platform origin, not -0.5001",
+                  load_error(replaced(ok, from, "pivot = [-0.5001, 0.0, 0.0]")).c_str());
+  STRCMP_CONTAINS("[geometry] pivot[1]: must be finite",
+                  load_error(replaced(ok, from, "pivot = [0.0, nan, 0.0]")).c_str());
+  STRCMP_CONTAINS("[geometry] pivot[0]: each component must be within ±0.5 m of the platform origin, not 120",
+                  load_error(replaced(ok, from, "pivot = [120.0, 0.0, 0.0]")).c_str());  // mm for m
+  STRCMP_CONTAINS("[geometry] pivot: must have 3 numbers, has 2",
+                  load_error(replaced(ok, from, "pivot = [0.0, 0.0]")).c_str());
+  STRCMP_CONTAINS("[geometry] pivot", load_error(replaced(ok, from, "pivot = \"tip\"")).c_str());
 }
 
 TEST(PlatformConfig, SymmetricLayoutTable) {

@@ -35,6 +35,7 @@ constexpr double kMinTs = 1e-4, kMaxTs = 1;  ///< s
 constexpr double kMinBusLoadLimit = 0.01, kMaxBusLoadLimit = 1;
 constexpr double kMaxPiKp = 1e4, kMaxPiKi = 1e6;
 constexpr double kMinHomingSpeed = 0.001;
+constexpr double kMaxPivot = 0.5;  ///< m: each pivot component (FirmwareConfig kMaxPivotOffset)
 /// Joints of one frame closer than this share of the layout's size coincide; a layout thinner than it is a line.
 constexpr double kJointSeparation = 1e-3;
 /// A file larger than this is no configuration file (a log, an image, /dev/zero) and is not read.
@@ -219,7 +220,7 @@ PlatformConfig load_platform_config(const std::string& path) {
 
   const toml::table& geometry = r.table("geometry");
   if (const toml::node* sym = geometry.get("symmetric")) {
-    r.only_keys(geometry, "[geometry]", {"symmetric"});
+    r.only_keys(geometry, "[geometry]", {"symmetric", "pivot"});
     if (!sym->is_table()) r.fail("[geometry] symmetric", "must be a table");
     const toml::table& t = *sym->as_table();
     r.only_keys(t, "[geometry.symmetric]",
@@ -240,7 +241,7 @@ PlatformConfig load_platform_config(const std::string& path) {
     check_joint_layout(r, g.base_joints, "[geometry.symmetric] base_radius, base_half_angle", advice);
     check_joint_layout(r, g.platform_joints, "[geometry.symmetric] platform_radius, platform_half_angle", advice);
   } else {
-    r.only_keys(geometry, "[geometry]", {"base_joints", "platform_joints"});
+    r.only_keys(geometry, "[geometry]", {"base_joints", "platform_joints", "pivot"});
     g.base_joints = r.joints(geometry, "base_joints");
     g.platform_joints = r.joints(geometry, "platform_joints");
     for (auto [key, joints] :
@@ -255,6 +256,16 @@ PlatformConfig load_platform_config(const std::string& path) {
       }
       check_joint_layout(r, *joints, TomlReader::key_name("geometry", key),
                          "place the six joints around the frame's origin, for example in three pairs on a circle");
+    }
+  }
+
+  if (const toml::node* pivot = geometry.get("pivot")) {
+    const auto p = r.numbers<3>(pivot, "[geometry] pivot");
+    for (size_t i = 0; i < 3; ++i) {
+      if (!(std::fabs(p[i]) <= kMaxPivot))
+        r.fail("[geometry] pivot[" + std::to_string(i) + "]", "each component must be within ±" + readable(kMaxPivot) +
+                                                                  " m of the platform origin, not " + readable(p[i]));
+      c.pivot(int(i)) = p[i];
     }
   }
 

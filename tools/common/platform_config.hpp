@@ -71,6 +71,9 @@ struct ControlConfig {
 struct PlatformConfig {
   std::string source;  ///< the file it came from
   Geometry<double> geometry;
+  /// [geometry] pivot: the centre of rotation of the operator's moves, a point fixed to the platform, in
+  /// platform-frame coordinates (m); each component within ±0.5 m; default the platform origin.
+  Vector3<double> pivot = Vector3<double>::Zero();
   Workspace workspace;
   MotionLimits motion;
   MprSettings mpr;

@@ -30,6 +30,7 @@ FirmwareConfig firmware_config(const PlatformConfig& p) {
     c.pi_ki[i] = float(p.control.pi_ki[size_t(i)]);
   }
   c.homing_speed = float(p.control.homing_speed);
+  for (int k = 0; k < 3; ++k) c.pivot[k] = float(p.pivot(k));
   c.leg_min = float(g.leg_min);
   c.leg_max = float(g.leg_max);
   c.base_joint_min_cos = float(g.base_joint_min_cos);
@@ -84,6 +85,7 @@ std::string firmware_config_header(const FirmwareConfig& c, const std::string& o
     << "  c.max_condition = " << num(c.max_condition) << ";\n";
   row("home", c.home, 6);
   row("workspace_half_range", c.workspace_half_range, 6);
+  row("pivot", c.pivot, 3);
   row("max_velocity", c.max_velocity, 6);
   row("max_acceleration", c.max_acceleration, 6);
   row("max_jerk", c.max_jerk, 6);
