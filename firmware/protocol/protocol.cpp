@@ -108,7 +108,7 @@ constexpr ValueDef kQueryValues[] = {{0, "WorkFrame"},  {1, "ToolFrame"},  {2, "
                                      {3, "SoftLimits"}, {4, "LegLengths"}, {5, "DriveStates"}};
 constexpr ValueDef kOutcomeValues[] = {{0, "InPosition"}, {1, "NotInPosition"}, {2, "Stopped"}, {3, "Retargeted"}};
 constexpr ValueDef kLimitValues[] = {{0, "None"},      {1, "SoftLimit"},   {2, "Workspace"},
-                                     {3, "LegLength"}, {4, "Singularity"}, {5, "Profile"}};
+                                     {3, "Leg"}, {4, "Singularity"}, {5, "Profile"}};
 constexpr ValueDef kDriveStateValues[] = {
     {0, "NotReadyToSwitchOn"}, {1, "SwitchOnDisabled"},    {2, "ReadyToSwitchOn"}, {3, "SwitchedOn"}, {4, "OperationEnabled"},
     {5, "QuickStopActive"},    {6, "FaultReactionActive"}, {7, "Fault"},           {8, "Unknown"}};

@@ -225,7 +225,7 @@ enum class MoveOutcome : uint8_t {
   Retargeted = 3,     ///< a new MoveExecute took over (its own MoveResult follows)
 };
 /// Which limit a checked path (CheckResult) or a refused command runs into.
-enum class LimitKind : uint8_t { None = 0, SoftLimit = 1, Workspace = 2, LegLength = 3, Singularity = 4, Profile = 5 };
+enum class LimitKind : uint8_t { None = 0, SoftLimit = 1, Workspace = 2, Leg = 3, Singularity = 4, Profile = 5 };
 /// A drive's CiA 402 state as the controller last saw it (firmware/canopen.hpp DriveState).
 enum class DriveState402 : uint8_t {
   NotReadyToSwitchOn = 0,
