@@ -185,8 +185,12 @@ void App::tick(uint64_t now) {
   // 5. Out to the drives: RPDO1 of each, then SYNC.
   master_.send_commands_and_sync(now);
 
-  // 6. Telemetry, statistics, watchdog.
-  telemetry_.publish(now, timing_.cycles, status(), last_cycle().pose, last_cycle().reference, stats());
+  // 6. Telemetry (the poses in the operator's coordinates), a finished move's result, statistics, watchdog.
+  protocol::MoveResult result;
+  if (motion_.take_move_result(&result)) session_.send(result);
+  const bool poses = telemetry_.poses_due(timing_.cycles);
+  telemetry_.publish(now, timing_.cycles, status(), poses ? motion_.operator_pose() : Vector6<float>::Zero(),
+                     poses ? motion_.operator_reference() : Vector6<float>::Zero(), stats());
   end_cycle(now, started);
 }
 
@@ -257,7 +261,7 @@ CycleStatistics App::stats() const {
 protocol::Status App::status() const {
   const SupervisorState s = supervisor_.state();
   protocol::Status m;
-  m.state = controller_state(supervisor_, motion_.streaming());
+  m.state = controller_state(supervisor_, motion_.streaming(), motion_.jogging());
   m.fault = fault_code();
   m.controller =
       motion_.controller() == ControllerKind::Mpc ? protocol::ControllerType::Mpc : protocol::ControllerType::Pi;
@@ -313,13 +317,76 @@ void App::act(const Command& c, uint64_t now) {
       return session_.acknowledge(c.id, on_mode(c.mode, now), c.mode.counter);
     case Command::Kind::Move:
       return session_.acknowledge(c.id, on_move(c.execute, now), c.execute.move_id);
+    case Command::Kind::Check:
+      return on_check(c.execute, now);
     case Command::Kind::Stream: {
       const AckReason reason = on_stream(c.setpoint, now);
       if (reason != AckReason::None) session_.acknowledge(c.id, reason, c.sequence);  // streams: refusals only
       return;
     }
+    case Command::Kind::Jog:
+      return on_jog(c.id, c.jog, now);
+    case Command::Kind::FramePosition: {
+      const protocol::FrameSetPosition& f = c.frame_position;
+      const AckReason r = motion_.set_frame(f.frame, false, Vector3<float>(f.x, f.y, f.z), at_rest(), now);
+      return session_.acknowledge(c.id, r, uint8_t(f.frame));
+    }
+    case Command::Kind::FrameOrientation: {
+      const protocol::FrameSetOrientation& f = c.frame_orientation;
+      const AckReason r = motion_.set_frame(f.frame, true, Vector3<float>(f.roll, f.pitch, f.yaw), at_rest(), now);
+      return session_.acknowledge(c.id, r, uint8_t(f.frame));
+    }
+    case Command::Kind::SoftLimits: {
+      const protocol::SoftLimitSet& l = c.limits;
+      return session_.acknowledge(c.id, motion_.set_soft_limits(l.axis, l.lower, l.upper, at_rest()), l.axis);
+    }
+    case Command::Kind::Query:
+      session_.acknowledge(c.id, AckReason::None, c.query.tag);
+      return report(c.query.item);
     case Command::Kind::None:
       return;
+  }
+}
+
+bool App::at_rest() const {
+  const SupervisorState s = supervisor_.state();
+  return s != SupervisorState::Homing && s != SupervisorState::Running && s != SupervisorState::Stopping;
+}
+
+void App::report(protocol::QueryItem item) {
+  using protocol::FrameId;
+  using protocol::QueryItem;
+  const OperatorFrames<float>& f = motion_.frames();
+  switch (item) {
+    case QueryItem::WorkFrame:
+    case QueryItem::ToolFrame: {
+      const bool work = item == QueryItem::WorkFrame;
+      const Vector6<float>& p = work ? f.work() : f.tool();
+      const FrameId id = work ? FrameId::Work : FrameId::Tool;
+      session_.send(protocol::FrameReportPosition{id, p(0), p(1), p(2)});
+      return session_.send(protocol::FrameReportOrientation{id, p(3), p(4), p(5)});
+    }
+    case QueryItem::Pivot:
+      return session_.send(protocol::FrameReportPosition{FrameId::Pivot, f.pivot()(0), f.pivot()(1), f.pivot()(2)});
+    case QueryItem::SoftLimits:
+      for (int i = 0; i < kAxes; ++i)
+        session_.send(protocol::SoftLimitReport{uint8_t(i), motion_.soft_lower()(i), motion_.soft_upper()(i)});
+      return;
+    case QueryItem::LegLengths: {
+      protocol::LegLengths123 a;
+      protocol::LegLengths456 b;
+      for (int i = 0; i < 3; ++i) {
+        a.leg[i] = master_.leg_length(i);
+        b.leg[i] = master_.leg_length(3 + i);
+      }
+      session_.send(a);
+      return session_.send(b);
+    }
+    case QueryItem::DriveStates: {
+      protocol::DriveStates d;
+      for (int i = 0; i < kDrives; ++i) d.drive[i] = static_cast<protocol::DriveState402>(master_.drive_state(i));
+      return session_.send(d);
+    }
   }
 }
 
@@ -351,17 +418,51 @@ AckReason App::on_mode(const protocol::ModeCommand& m, uint64_t now) {
   return AckReason::UnknownCommand;
 }
 
-AckReason App::on_move(const protocol::MoveExecute& m, uint64_t now) {
+AckReason App::move_preconditions(const protocol::MoveExecute& m, Vector6<float>* target) const {
+  // A move may start from Idle (armed, supervised) or re-target a running move; a stream, a jog or a stop
+  // is not interrupted by one.
   const SupervisorState s = supervisor_.state();
-  if (s == SupervisorState::Running || s == SupervisorState::Stopping) return AckReason::Busy;
-  if (s != SupervisorState::Idle || !supervisor_.armed() || !supervisor_heartbeat_ok()) return AckReason::WrongState;
+  const bool running = s == SupervisorState::Running;
+  if (s == SupervisorState::Stopping || (running && (motion_.streaming() || motion_.jogging()))) return AckReason::Busy;
+  if ((s != SupervisorState::Idle && !running) || !supervisor_.armed() || !supervisor_heartbeat_ok())
+    return AckReason::WrongState;
   // A move's id must be ahead of the last executed one (8-bit serial-number arithmetic, RFC 1982: up to
   // 127 ahead), so neither a replayed Execute nor the three frames of an earlier move replayed later start
   // it again (README "Who can command the platform").
   if (moved_ && (m.move_id == last_move_id_ || uint8_t(m.move_id - last_move_id_) >= 128))
     return AckReason::MoveIdMismatch;
+  if (!session_.target(m.move_id, target)) return AckReason::MoveIdMismatch;
+  return AckReason::None;
+}
+
+void App::on_check(const protocol::MoveExecute& m, uint64_t now) {
   Vector6<float> target;
-  if (!session_.target(m.move_id, &target)) return AckReason::MoveIdMismatch;
+  PoseCheck c;
+  c.reason = move_preconditions(m, &target);
+  if (c.reason == AckReason::None) c = motion_.check(target, m, now, supervisor_);
+  session_.send(protocol::CheckResult{m.move_id, c.reason == AckReason::None, c.reason, c.limit, c.index, c.fraction});
+}
+
+void App::on_jog(uint32_t id, const protocol::JogCommand& j, uint64_t now) {
+  const SupervisorState s = supervisor_.state();
+  const bool jogging = s == SupervisorState::Running && motion_.jogging();
+  AckReason reason = AckReason::None;
+  if (jogging) {
+    if (j.counter == last_jog_counter_) return;  // a repeated frame (a stuck sender) does not renew the deadman
+  } else if (s == SupervisorState::Running || s == SupervisorState::Stopping) {
+    reason = AckReason::Busy;
+  } else if (s != SupervisorState::Idle || !supervisor_.armed() || !supervisor_heartbeat_ok()) {
+    reason = AckReason::WrongState;
+  }
+  if (reason == AckReason::None) reason = motion_.jog(j, now, supervisor_);
+  if (reason == AckReason::None) last_jog_counter_ = j.counter;
+  if (reason != AckReason::None || !jogging) session_.acknowledge(id, reason, j.counter);  // refusals, and the start
+}
+
+AckReason App::on_move(const protocol::MoveExecute& m, uint64_t now) {
+  Vector6<float> target;
+  const AckReason ready = move_preconditions(m, &target);
+  if (ready != AckReason::None) return ready;
   const AckReason reason = motion_.move(target, m, now, supervisor_);
   if (reason == AckReason::None) {
     session_.use_target();  // a target is executed once

@@ -115,6 +115,13 @@ class App {
   void act(const Command& c, uint64_t now);
   protocol::AckReason on_mode(const protocol::ModeCommand& m, uint64_t now);
   protocol::AckReason on_move(const protocol::MoveExecute& m, uint64_t now);
+  /// What on_move checks before the motion does: the state, the supervisor, the move id, the latched target.
+  protocol::AckReason move_preconditions(const protocol::MoveExecute& m, Vector6<float>* target) const;
+  void on_check(const protocol::MoveExecute& m, uint64_t now);
+  void on_jog(uint32_t id, const protocol::JogCommand& j, uint64_t now);
+  /// Nothing moves (frames and soft limits may change).
+  bool at_rest() const;
+  void report(protocol::QueryItem item);
   protocol::AckReason on_stream(const Vector6<float>& setpoint, uint64_t now);
   Refusal stop_motion(Reason reason, uint64_t now);
   void estop(uint64_t now);
@@ -140,6 +147,7 @@ class App {
   int8_t gain_axis_ = -1;
   bool moved_ = false;  ///< a move was executed since start: the next id must be ahead of last_move_id_
   uint8_t last_move_id_ = 0;
+  uint8_t last_jog_counter_ = 0;
 
   // Cycle bookkeeping.
   CycleStatistics timing_;  ///< cycles, overruns, period and compute times (the rest comes from the parts)

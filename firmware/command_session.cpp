@@ -46,6 +46,27 @@ Command CommandSession::receive(const hal::CanFrame& f, MessageKind kind, uint64
       }
       c.kind = Command::Kind::Move;
       return c;
+    case MessageKind::MoveCheck: {
+      ++commands_;
+      protocol::MoveCheck m;
+      if (protocol::decode(f, &m) != Result::Ok) {
+        acknowledge(f.id, AckReason::Malformed, 0);
+        return c;
+      }
+      c.execute = protocol::MoveExecute{m.move_id, m.profile, m.velocity_scale, m.acceleration_scale, m.jerk_scale};
+      c.kind = Command::Kind::Check;
+      return c;
+    }
+    case MessageKind::JogCommand:
+      return decoded(f, &Command::jog, Command::Kind::Jog, c);
+    case MessageKind::FrameSetPosition:
+      return decoded(f, &Command::frame_position, Command::Kind::FramePosition, c);
+    case MessageKind::FrameSetOrientation:
+      return decoded(f, &Command::frame_orientation, Command::Kind::FrameOrientation, c);
+    case MessageKind::SoftLimitSet:
+      return decoded(f, &Command::limits, Command::Kind::SoftLimits, c);
+    case MessageKind::Query:
+      return decoded(f, &Command::query, Command::Kind::Query, c);
     case MessageKind::StreamSetpointPosition:
     case MessageKind::StreamSetpointOrientation: {
       ++commands_;
@@ -70,6 +91,17 @@ Command CommandSession::receive(const hal::CanFrame& f, MessageKind kind, uint64
     default:
       return c;  // another node's telemetry or acknowledgement
   }
+}
+
+template <class M>
+Command CommandSession::decoded(const hal::CanFrame& f, M Command::*field, Command::Kind kind, Command c) {
+  ++commands_;
+  if (protocol::decode(f, &(c.*field)) != Result::Ok) {
+    acknowledge(f.id, AckReason::Malformed, 0);
+    return c;
+  }
+  c.kind = kind;
+  return c;
 }
 
 bool CommandSession::target(uint8_t move_id, Vector6<float>* pose) const {

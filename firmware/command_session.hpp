@@ -1,9 +1,11 @@
 // The App's conversation with the supervising computer (firmware/protocol/sixdof.dbc):
 // its heartbeat, the two halves of a move target (paired by move id, executed
 // once), the two halves of a streamed set-point (paired by sequence, used
-// once), and the CommandAck that answers every ModeCommand, MoveTarget* and
-// MoveExecute (a stream pair only when it is refused, so a 250 Hz stream does
-// not double the traffic; heartbeats are not answered). A frame that does not
+// once), the jog, check, frame, soft-limit and query commands, and the
+// CommandAck that answers every ModeCommand, MoveTarget*, MoveExecute, FrameSet*,
+// SoftLimitSet and Query (a stream pair or a jog only when it is refused, so a
+// 250 Hz stream does not double the traffic; MoveCheck has its CheckResult;
+// heartbeats are not answered). A frame that does not
 // decode is answered Malformed here and voids the half it carried; what a
 // command does is decided by the App. No heap, no exceptions.
 #pragma once
@@ -18,11 +20,16 @@ namespace sixdof {
 
 /// A decoded command the App acts on.
 struct Command {
-  enum class Kind : uint8_t { None, Mode, Move, Stream };
+  enum class Kind : uint8_t { None, Mode, Move, Check, Stream, Jog, FramePosition, FrameOrientation, SoftLimits, Query };
   Kind kind = Kind::None;
   uint32_t id = 0;  ///< the identifier of the frame that completed it (the one answered)
   protocol::ModeCommand mode;
-  protocol::MoveExecute execute;
+  protocol::MoveExecute execute;  ///< of a Move, and of a Check (MoveCheck has the same signals)
+  protocol::JogCommand jog;
+  protocol::FrameSetPosition frame_position;
+  protocol::FrameSetOrientation frame_orientation;
+  protocol::SoftLimitSet limits;
+  protocol::Query query;
   uint8_t sequence = 0;                              ///< of a stream pair
   Vector6<float> setpoint = Vector6<float>::Zero();  ///< of a stream pair
 };
@@ -35,6 +42,12 @@ class CommandSession {
   Command receive(const hal::CanFrame& f, protocol::MessageKind kind, uint64_t now);
   /// Sends the CommandAck for the frame `id` (tag: its counter, move id or sequence).
   void acknowledge(uint32_t id, protocol::AckReason reason, uint8_t tag);
+  /// Sends an answer (CheckResult, a report, MoveResult).
+  template <class M>
+  void send(const M& m) {
+    hal::CanFrame f;
+    if (protocol::encode(m, &f) != protocol::Result::Ok || bus_.send(f) != hal::CanResult::Ok) ++send_failures_;
+  }
 
   /// The target both halves carry for `move_id`; false when a half is missing or carries another id.
   bool target(uint8_t move_id, Vector6<float>* pose) const;
@@ -57,6 +70,10 @@ class CommandSession {
   uint32_t send_failures() const { return send_failures_; }  ///< acknowledgements the bus did not take
 
  private:
+  /// Decodes a one-frame command into c.*field: `c` as `kind`, or answered Malformed.
+  template <class M>
+  Command decoded(const hal::CanFrame& f, M Command::*field, Command::Kind kind, Command c);
+
   hal::CanBus& bus_;
   bool heartbeat_seen_ = false;
   uint64_t last_heartbeat_us_ = 0;

@@ -247,11 +247,7 @@ bool Motion::track_progress(uint64_t now, Supervisor& supervisor) {
 
 PoseCheck Motion::plan_move(const Vector6<float>& target, const protocol::MoveExecute& m, uint64_t now,
                             SupervisorState state, Trajectory<float>* path) const {
-  PoseCheck c = check_pose(target);
-  if (c.reason != AckReason::None) {
-    c.fraction = 1;
-    return c;
-  }
+  if (!OperatorFrames<float>::finite(target)) return refused(AckReason::OutOfWorkspace, LimitKind::Workspace);
   // The decoder has checked the scales to (0, 1]: a fraction of the configured limits, never more.
   const auto limits = planning_limits(*config_, m.velocity_scale, m.acceleration_scale, m.jerk_scale);
   PlanError e = PlanError::None;
@@ -429,10 +425,15 @@ void Motion::jog_step(uint64_t now, Supervisor& supervisor) {
   for (int i = 0; i < kAxes; ++i) next(i) = std::fmin(std::fmax(next(i), soft_lower_(i)), soft_upper_(i));
   if (check_pose(next).reason != AckReason::None) {  // the workspace or a leg's limit: stop where it is
     jog_velocity_.setZero();
+    controller_.hold(target_);
+    begin(now);
     return;
   }
-  controller_.hold(next);
+  // The reference: the set-point moving on at the jog's rate (the MPC sees the velocity ahead, not a step
+  // to hold), renewed every period; it outlasts any horizon.
   target_ = next;
+  plan_.plan_ramp(target_, rate, 0.1f);
+  controller_.follow(plan_, 0.0f);
   begin(now);
 }
 
@@ -485,14 +486,14 @@ void Motion::select(ControllerKind kind, bool idle, uint64_t now) {
 
 PoseCheck Motion::check_pose(const Vector6<float>& pose, bool box, bool soft) const {
   const FirmwareConfig& c = *config_;
-  for (int i = 0; box && soft && i < kAxes; ++i) {
-    if (!(pose(i) >= soft_lower_(i) - 1e-6f && pose(i) <= soft_upper_(i) + 1e-6f))
-      return refused(AckReason::OutOfWorkspace, LimitKind::SoftLimit, i);
-  }
   const Vector6<float> platform = frames_.to_platform(pose);
   for (int i = 0; box && i < kAxes; ++i) {
     if (!(std::fabs(platform(i) - c.home[i]) <= c.workspace_half_range[i] + 1e-6f))
       return refused(AckReason::OutOfWorkspace, LimitKind::Workspace, i);
+  }
+  for (int i = 0; box && soft && i < kAxes; ++i) {
+    if (!(pose(i) >= soft_lower_(i) - 1e-6f && pose(i) <= soft_upper_(i) + 1e-6f))
+      return refused(AckReason::OutOfWorkspace, LimitKind::SoftLimit, i);
   }
   const IkResult<float> ik = inverse_kinematics(geometry_, platform);
   if (!ik.reachable()) {

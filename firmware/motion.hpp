@@ -133,8 +133,8 @@ class Motion {
   PoseCheck plan_move(const Vector6<float>& target, const protocol::MoveExecute& m, uint64_t now,
                       SupervisorState state, Trajectory<float>* path) const;
   bool move_running(SupervisorState s) const { return s == SupervisorState::Running && !streaming_ && !jogging_; }
-  /// Soft limits and the workspace box (unless `box` is false: homing starts wherever the platform is),
-  /// then the legs' limits and the conditioning, of an operator pose.
+  /// The workspace box and the soft limits (unless `box` is false: homing starts wherever the platform is;
+  /// `soft` false: a stop's pose), then the legs' limits and the conditioning, of an operator pose.
   PoseCheck check_pose(const Vector6<float>& pose, bool box = true, bool soft = true) const;
   PoseCheck check_path(const Trajectory<float>& path, bool box = true) const;
   /// The operator-coordinate bounds of the workspace box (the soft limits' widest), after a frame change.

@@ -23,7 +23,7 @@ uint32_t MeteredBus::take_bits() {
   return b;
 }
 
-ControllerState controller_state(const Supervisor& s, bool streaming) {
+ControllerState controller_state(const Supervisor& s, bool streaming, bool jogging) {
   switch (s.state()) {
     case SupervisorState::Boot:
       return ControllerState::Boot;
@@ -33,7 +33,7 @@ ControllerState controller_state(const Supervisor& s, bool streaming) {
     case SupervisorState::Idle:
       return s.armed() ? ControllerState::Armed : ControllerState::Disarmed;
     case SupervisorState::Running:
-      return streaming ? ControllerState::Streaming : ControllerState::Moving;
+      return jogging ? ControllerState::Jogging : streaming ? ControllerState::Streaming : ControllerState::Moving;
     case SupervisorState::Stopping:
       return ControllerState::Stopping;
     case SupervisorState::Fault:
@@ -84,7 +84,7 @@ void Telemetry::put(protocol::Result encoded, const hal::CanFrame& f) {
 
 void Telemetry::publish(uint64_t now, uint32_t cycle, const protocol::Status& status, const Vector6<float>& pose,
                         const Vector6<float>& reference, const CycleStatistics& stats) {
-  const bool periodic = cycle % divider_ == 0;
+  const bool periodic = poses_due(cycle);
   hal::CanFrame f;
   if (periodic || status.state != sent_state_ || status.fault != sent_fault_) {
     protocol::Status m = status;

@@ -4,7 +4,7 @@
 // one measured on the App's own bus (every bit it sent or received). Status.State
 // maps the supervisor: ConfigureDrives and Homing are Configuring, Idle is
 // Disarmed or Armed (arming is immediate: Arming is never sent), Running is
-// Moving or Streaming. No heap, no exceptions.
+// Moving, Streaming or Jogging. No heap, no exceptions.
 #pragma once
 
 #include <cstdint>
@@ -44,7 +44,7 @@ class MeteredBus final : public hal::ForwardingCanBus {
 };
 
 /// Status.State and Status.FaultCode of the supervisor (and the master, for a drive fault).
-protocol::ControllerState controller_state(const Supervisor& s, bool streaming);
+protocol::ControllerState controller_state(const Supervisor& s, bool streaming, bool jogging = false);
 protocol::FaultCode fault_code(const Supervisor& s, const DriveMaster& m);
 
 class Telemetry {
@@ -53,6 +53,8 @@ class Telemetry {
       : bus_(bus), bitrate_(bitrate), divider_(divider > 0 ? divider : 1) {}
 
   void start(uint64_t now) { window_start_us_ = now; }
+  /// Cycle `cycle` publishes the poses (the caller computes them only then).
+  bool poses_due(uint32_t cycle) const { return cycle % divider_ == 0; }
   /// End of cycle number `cycle` (0, 1, …): Status (its counter is set here) when it is due or changed,
   /// and every divider-th cycle the six pose frames and CycleStats.
   void publish(uint64_t now, uint32_t cycle, const protocol::Status& status, const Vector6<float>& pose,

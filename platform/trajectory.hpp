@@ -6,7 +6,7 @@
 //
 // A plan can also start from a moving state (plan_from: re-targeting a move in motion): every axis a
 // jerk-limited RetargetProfile from its position, velocity and acceleration to the target at rest, all
-// ending together (platform/retarget_profile.hpp).
+// ending together (platform/retarget_profile.hpp); or be a jog's constant-velocity ramp (plan_ramp).
 //
 // The planner also provides the MPC reference window Yr(k..k+N) of DESIGN §5.
 // No heap, no exceptions. Explicitly instantiated for float and double in
@@ -45,6 +45,16 @@ class Trajectory {
   PlanError plan_from(const TrajectorySample<S>& state, const Vector6<S>& target,
                       const std::array<AxisLimits<S>, kAxes>& limits);
 
+  /// A jog's reference: from `start` at constant `velocity` for `duration` (> 0), then holding there. The
+  /// caller renews it every period (the velocity ramps there), so it only has to outlast the MPC horizon.
+  void plan_ramp(const Vector6<S>& start, const Vector6<S>& velocity, S duration) {
+    ramp_start_ = start;
+    ramp_velocity_ = velocity;
+    T_ = duration;
+    kind_ = Kind::Ramp;
+    error_axis_ = -1;
+  }
+
   S duration() const { return T_; }
 
   /// All axes at time t (same conventions as AxisProfile::at).
@@ -52,10 +62,21 @@ class Trajectory {
   /// Axis i (0 <= i < kAxes, not checked) at time t.
   AxisSample<S> axis_at(int i, S t) const {
     const auto k = static_cast<unsigned>(i);
-    return from_state_ ? from_[k].at(t) : axes_[k].at(t);
+    switch (kind_) {
+      case Kind::FromState:
+        return from_[k].at(t);
+      case Kind::Ramp: {
+        const S u = t > S(0) ? (t < T_ ? t : T_) : S(0);
+        return AxisSample<S>{ramp_start_(i) + ramp_velocity_(i) * u, t >= S(0) && t < T_ ? ramp_velocity_(i) : S(0),
+                             S(0)};
+      }
+      case Kind::RestToRest:
+        break;
+    }
+    return axes_[k].at(t);
   }
   /// The plan started from a moving state (plan_from); then axis() is not used.
-  bool from_state() const { return from_state_; }
+  bool from_state() const { return kind_ == Kind::FromState; }
 
   /// Rest-to-rest profile of axis i, 0 <= i < kAxes (precondition, not checked), of a plan().
   const AxisProfile<S>& axis(int i) const { return axes_[static_cast<unsigned>(i)]; }
@@ -73,7 +94,9 @@ class Trajectory {
  private:
   std::array<AxisProfile<S>, kAxes> axes_{};
   std::array<RetargetProfile<S>, kAxes> from_{};
-  bool from_state_ = false;
+  Vector6<S> ramp_start_ = Vector6<S>::Zero(), ramp_velocity_ = Vector6<S>::Zero();
+  enum class Kind : uint8_t { RestToRest, FromState, Ramp };
+  Kind kind_ = Kind::RestToRest;
   S T_ = S(0);
   int error_axis_ = -1;
 };
@@ -103,7 +126,7 @@ PlanError Trajectory<S>::plan(const Vector6<S>& start, const Vector6<S>& target,
     }
   }
   axes_ = next;
-  from_state_ = false;
+  kind_ = Kind::RestToRest;
   T_ = T;
   error_axis_ = -1;
   return PlanError::None;
@@ -121,7 +144,7 @@ PlanError Trajectory<S>::plan_from(const TrajectorySample<S>& state, const Vecto
     error_axis_ = axis;
     return e;
   }
-  from_state_ = true;
+  kind_ = Kind::FromState;
   T_ = from_[0].duration();
   error_axis_ = -1;
   return PlanError::None;

@@ -104,7 +104,7 @@ target_compile_definitions(integration_closed_loop PRIVATE SIXDOF_SOURCE_DIR="${
 
 # The App on the host rig (tools/rig).
 sixdof_add_cpputest(integration_app LABEL integration
-  SOURCES integration/test_app.cpp integration/test_command_threats.cpp
+  SOURCES integration/test_app.cpp integration/test_command_threats.cpp integration/test_operator.cpp
   LIBS sixdof_firmware_rig)
 
 # The fault soak (test_fault_soak.cpp): an hour of simulated time of random commands and faults on the

@@ -392,13 +392,13 @@ TEST(App, APollStampedAfterTheTicksTimeIsNoJump) {
   CHECK_TRUE(rig.platform().plant().velocities().cwiseAbs().maxCoeff() < 0.1 * rig.image().config.max_velocity[0]);
 }
 
-TEST(App, MovesNeedArmingAndOneAtATime) {
+TEST(App, MovesNeedArmingAndANewOneReTargetsTheRunningOne) {
   boot();
   const Vector6<double> target = home() + offset(0.03, 0, 0, 0, 0, 0);
   CHECK_TRUE(move(target, 1) == AckReason::WrongState);  // not armed
   arm();
   CHECK_TRUE(move(target, 2) == AckReason::None);
-  CHECK_TRUE(move(home(), 3) == AckReason::Busy);
+  CHECK_TRUE(move(home(), 3) == AckReason::None);  // re-targeted (tests/integration/test_operator.cpp)
   CHECK_TRUE(mode(protocol::ModeCommandCode::SelectPi) == AckReason::Busy);
   CHECK_TRUE(mode(protocol::ModeCommandCode::Disarm) == AckReason::WrongState);
 }

@@ -50,8 +50,11 @@ TEST(CommandThreats, CommandsCountOnlyOnTheProtocolsIdentifiers) {
   rig.run_for(0.05);
   CHECK_FALSE(rig.app().supervisor().armed());
   CHECK_TRUE(state() == SupervisorState::Idle);
-  // Only the move frames on their own identifiers answer (malformed: an Arm payload is not a target).
-  CHECK_TRUE(rig.supervisor().acks() - acks <= 5);
+  // Only the command identifiers that answer do (malformed: an Arm payload is not a target; on Query's
+  // identifier its two bytes are a valid query, answered with a report that changes nothing): the move and
+  // stream halves, MoveExecute, JogCommand, MoveCheck (its answer is a CheckResult), the two FrameSet halves,
+  // SoftLimitSet and Query.
+  CHECK_TRUE(rig.supervisor().acks() - acks <= 11);
   CHECK_TRUE(rig.answer(arm).accepted);  // on its identifier it arms
 }
 
@@ -76,15 +79,18 @@ TEST(CommandThreats, EachStateRefusesWhatItDoesNotAllow) {
   CHECK_TRUE(rig.move(target(0.04), 2).execute.reason == AckReason::None);
   rig.run_for(0.05);
   CHECK_TRUE(state() == SupervisorState::Running);
-  CHECK_TRUE(rig.move(target(0.0), 3).execute.reason == AckReason::Busy);
+  CHECK_TRUE(rig.move(target(0.0), 3).execute.reason == AckReason::None);  // a new move re-targets a running one
   CHECK_TRUE(rig.mode(ModeCommandCode::SelectPi).reason == AckReason::Busy);
   CHECK_TRUE(rig.mode(ModeCommandCode::Disarm).reason == AckReason::WrongState);
+  CHECK_TRUE(rig.mode(ModeCommandCode::Stop).reason == AckReason::None);
+  CHECK_TRUE(state() == SupervisorState::Stopping);
+  CHECK_TRUE(rig.move(target(0.02), 4).execute.reason == AckReason::Busy);  // a stop is not re-targeted
   CanFrame estop;
   estop.id = protocol::kIdEStop;
   rig.send(estop);
   CHECK_TRUE(rig.reach(SupervisorState::EStop, 0.02));
   CHECK_TRUE(rig.mode(ModeCommandCode::Arm).reason == AckReason::WrongState);
-  CHECK_TRUE(rig.move(target(0.0), 4).execute.reason == AckReason::WrongState);
+  CHECK_TRUE(rig.move(target(0.0), 5).execute.reason == AckReason::WrongState);
   // A controller choice may change in EStop (the next move uses it); it moves nothing.
   CHECK_TRUE(rig.mode(ModeCommandCode::SelectPi).reason == AckReason::None);
   CHECK_TRUE(rig.app().controller() == ControllerKind::Pi);
