@@ -448,12 +448,11 @@ AckReason Motion::set_frame(protocol::FrameId frame, bool orientation, const Vec
     return AckReason::LimitExceeded;
   Vector6<float> work = frames_.work(), tool = frames_.tool();
   Vector3<float> pivot = frames_.pivot();
-  Vector6<float>& f = frame == protocol::FrameId::Work ? work : tool;
   if (frame == protocol::FrameId::Pivot) {
     if (orientation) return AckReason::Malformed;
     pivot = value;
   } else {
-    f.segment<3>(orientation ? 3 : 0) = value;
+    (frame == protocol::FrameId::Work ? work : tool).segment<3>(orientation ? 3 : 0) = value;
   }
   const Vector6<float> held = frames_.to_platform(target_);  // stays where it is, in the new coordinates
   frames_.set(work, tool, pivot);

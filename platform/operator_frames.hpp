@@ -90,8 +90,8 @@ class OperatorFrames {
   /// rates (q̇, φ̇), by the exact chain rule. The outputs may alias the inputs.
   void to_platform(const Vector6<S>& op, const Vector6<S>& op_rate, Vector6<S>* pose, Vector6<S>* rate) const {
     if (identity_) {
-      const Vector6<S> p = op, d = op_rate;
-      *pose = p;
+      const Vector6<S> d = op_rate;  // a copy: `pose` may alias `op_rate`
+      *pose = op;
       *rate = d;
       return;
     }

@@ -138,10 +138,10 @@ PlanError Trajectory<S>::plan_from(const TrajectorySample<S>& state, const Vecto
   std::array<AxisSample<S>, kAxes> from{};
   for (int i = 0; i < kAxes; ++i)
     from[static_cast<unsigned>(i)] = AxisSample<S>{state.position(i), state.velocity(i), state.acceleration(i)};
-  int axis = -1;
-  const PlanError e = plan_retarget(from, target, limits, from_, &axis);
+  int failing = -1;
+  const PlanError e = plan_retarget(from, target, limits, from_, &failing);
   if (e != PlanError::None) {
-    error_axis_ = axis;
+    error_axis_ = failing;
     return e;
   }
   kind_ = Kind::FromState;
