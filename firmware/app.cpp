@@ -188,9 +188,11 @@ void App::tick(uint64_t now) {
   // 6. Telemetry (the poses in the operator's coordinates), a finished move's result, statistics, watchdog.
   protocol::MoveResult result;
   if (motion_.take_move_result(&result)) session_.send(result);
-  const bool poses = telemetry_.poses_due(timing_.cycles);
-  telemetry_.publish(now, timing_.cycles, status(), poses ? motion_.operator_pose() : Vector6<float>::Zero(),
-                     poses ? motion_.operator_reference() : Vector6<float>::Zero(), stats());
+  const uint32_t cycle = timing_.cycles;
+  if (telemetry_.status_due(cycle, controller_state(supervisor_, motion_.streaming(), motion_.jogging()), fault_code()))
+    telemetry_.publish_status(status());
+  if (telemetry_.poses_due(cycle))
+    telemetry_.publish_poses(now, cycle, motion_.operator_pose(), motion_.operator_reference(), stats());
   end_cycle(now, started);
 }
 

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <initializer_list>
 
+#include "platform/round_to_int.hpp"
+
 namespace sixdof {
 
 using namespace canopen;
@@ -395,14 +397,6 @@ float DriveMaster::leg_velocity(int leg) const {
 }
 
 namespace {
-
-/// x rounded half away from zero (as lround), |x| < 2^31, without a library call: the truncation
-/// and the fraction left are exact in float.
-int32_t round_to_int(float x) {
-  const int32_t t = int32_t(x);
-  const float fraction = x - float(t);
-  return t + (fraction >= 0.5f ? 1 : 0) - (fraction <= -0.5f ? 1 : 0);
-}
 
 }  // namespace
 

@@ -27,8 +27,9 @@ const char* to_string(FirmwareConfigError e) {
 float bits_per_cycle(const FirmwareConfig& c) {
   using hal::can_frame_bits;
   const uint32_t control = can_frame_bits(0) + 6 * (can_frame_bits(6) + can_frame_bits(8));
-  const uint32_t telemetry = 6 * can_frame_bits(8) + can_frame_bits(6) + can_frame_bits(7);  // poses, Status, stats
-  return float(control) + float(telemetry) / float(c.telemetry_divider > 0 ? c.telemetry_divider : 1);
+  const uint32_t telemetry = 6 * can_frame_bits(8) + can_frame_bits(6);  // the poses and Status
+  const float stats = float(can_frame_bits(7)) * c.ts;                    // CycleStats once a second
+  return float(control) + float(telemetry) / float(c.telemetry_divider > 0 ? c.telemetry_divider : 1) + stats;
 }
 
 FirmwareConfigError validate(const FirmwareConfig& c) {

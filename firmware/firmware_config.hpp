@@ -62,9 +62,9 @@ enum class FirmwareConfigError : uint8_t {
 const char* to_string(FirmwareConfigError e);
 
 /// Bits on the bus per control cycle: SYNC, six RPDO1 (6 bytes), six TPDO1
-/// (8 bytes), and the telemetry (six 8-byte pose frames, Status and CycleStats every
-/// telemetry_divider cycles), averaged per cycle. The event-driven statusword TPDO2,
-/// acknowledgements, reports and move results are not cyclic.
+/// (8 bytes), and the telemetry (six 8-byte pose frames and Status every
+/// telemetry_divider cycles, CycleStats once a second), averaged per cycle. The
+/// event-driven statusword TPDO2, acknowledgements, reports and move results are not cyclic.
 float bits_per_cycle(const FirmwareConfig& c);
 /// The bus load this configuration causes, 0..1 (and above).
 inline float bus_load(const FirmwareConfig& c) { return bits_per_cycle(c) / (c.ts * float(c.bitrate)); }

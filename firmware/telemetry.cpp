@@ -82,18 +82,18 @@ void Telemetry::put(protocol::Result encoded, const hal::CanFrame& f) {
   if (encoded != protocol::Result::Ok || bus_.send(f) != hal::CanResult::Ok) ++errors_;
 }
 
-void Telemetry::publish(uint64_t now, uint32_t cycle, const protocol::Status& status, const Vector6<float>& pose,
-                        const Vector6<float>& reference, const CycleStatistics& stats) {
-  const bool periodic = poses_due(cycle);
+void Telemetry::publish_status(const protocol::Status& status) {
   hal::CanFrame f;
-  if (periodic || status.state != sent_state_ || status.fault != sent_fault_) {
-    protocol::Status m = status;
-    m.counter = counter_++;
-    put(protocol::encode(m, &f), f);
-    sent_state_ = status.state;
-    sent_fault_ = status.fault;
-  }
-  if (!periodic) return;
+  protocol::Status m = status;
+  m.counter = counter_++;
+  put(protocol::encode(m, &f), f);
+  sent_state_ = status.state;
+  sent_fault_ = status.fault;
+}
+
+void Telemetry::publish_poses(uint64_t now, uint32_t cycle, const Vector6<float>& pose,
+                              const Vector6<float>& reference, const CycleStatistics& stats) {
+  hal::CanFrame f;
   const uint8_t tag = uint8_t(cycle);
   const Vector6<float>& p = pose;
   const Vector6<float>& r = reference;
@@ -104,13 +104,13 @@ void Telemetry::publish(uint64_t now, uint32_t cycle, const protocol::Status& st
   put(protocol::encode(protocol::PoseReferenceZRoll{r(2), r(3), tag}, &f), f);
   put(protocol::encode(protocol::PoseReferencePitchYaw{r(4), r(5), tag}, &f), f);
 
-  // The measured bus load: every frame this node sent or received since the last CycleStats.
+  // CycleStats once a second (the DBC's GenMsgCycleTime), with the bus load measured over that second:
+  // every frame this node sent or received since the last CycleStats.
   const uint64_t window = now - window_start_us_;
+  if (window < kStatsPeriodUs) return;
   const uint32_t bits = bus_.take_bits();
-  if (window > 0) {
-    const float load = float(bits) * 1e6f / (float(window) * float(bitrate_));
-    bus_load_ = load > 1 ? 1 : load;
-  }
+  const float load = float(bits) * 1e6f / (float(window) * float(bitrate_));
+  bus_load_ = load > 1 ? 1 : load;
   window_start_us_ = now;
   protocol::CycleStats cs;
   cs.cycle_time = float(stats.period_us > 65535 ? 65535 : stats.period_us) * 1e-6f;

@@ -1,7 +1,8 @@
 // The App's telemetry (firmware/protocol/sixdof.dbc): Status every
 // telemetry_divider-th cycle and at once on a change of state or fault, and
-// with it the actual and reference pose and CycleStats, whose bus load is the
-// one measured on the App's own bus (every bit it sent or received). Status.State
+// with it the actual and reference pose; CycleStats once a second, whose bus load
+// is the one measured on the App's own bus over that second (every bit it sent
+// or received). Status.State
 // maps the supervisor: ConfigureDrives and Homing are Configuring, Idle is
 // Disarmed or Armed (arming is immediate: Arming is never sent), Running is
 // Moving, Streaming or Jogging. No heap, no exceptions.
@@ -49,16 +50,22 @@ protocol::FaultCode fault_code(const Supervisor& s, const DriveMaster& m);
 
 class Telemetry {
  public:
+  static constexpr uint64_t kStatsPeriodUs = 1000000;  ///< CycleStats, and the bus load's window
   Telemetry(MeteredBus& bus, uint32_t bitrate, uint8_t divider)
       : bus_(bus), bitrate_(bitrate), divider_(divider > 0 ? divider : 1) {}
 
   void start(uint64_t now) { window_start_us_ = now; }
-  /// Cycle `cycle` publishes the poses (the caller computes them only then).
+  /// Cycle `cycle` publishes the poses (and CycleStats when its second is up).
   bool poses_due(uint32_t cycle) const { return cycle % divider_ == 0; }
-  /// End of cycle number `cycle` (0, 1, …): Status (its counter is set here) when it is due or changed,
-  /// and every divider-th cycle the six pose frames and CycleStats.
-  void publish(uint64_t now, uint32_t cycle, const protocol::Status& status, const Vector6<float>& pose,
-               const Vector6<float>& reference, const CycleStatistics& stats);
+  /// End of cycle number `cycle` (0, 1, …): Status is due every divider-th cycle and at once when the state
+  /// or the fault changed; the poses every divider-th cycle, and with them CycleStats once a second. The
+  /// caller builds each only when it is due (the cycle's budget).
+  bool status_due(uint32_t cycle, protocol::ControllerState state, protocol::FaultCode fault) const {
+    return poses_due(cycle) || state != sent_state_ || fault != sent_fault_;
+  }
+  void publish_status(const protocol::Status& status);  ///< its counter is set here
+  void publish_poses(uint64_t now, uint32_t cycle, const Vector6<float>& pose, const Vector6<float>& reference,
+                     const CycleStatistics& stats);
 
   float bus_load() const { return bus_load_; }
   uint32_t errors() const { return errors_; }  ///< frames that could not be encoded or sent

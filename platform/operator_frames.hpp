@@ -90,7 +90,8 @@ class OperatorFrames {
   /// rates (q̇, φ̇), by the exact chain rule. The outputs may alias the inputs.
   void to_platform(const Vector6<S>& op, const Vector6<S>& op_rate, Vector6<S>* pose, Vector6<S>* rate) const {
     if (identity_) {
-      const Vector6<S> d = op_rate;  // a copy: `pose` may alias `op_rate`
+      // A copy: `pose` may alias `op_rate` (and `rate` alias `op`), so neither order of the two stores is safe.
+      const Vector6<S> d = op_rate;  // NOLINT(performance-unnecessary-copy-initialization): see above
       *pose = op;
       *rate = d;
       return;

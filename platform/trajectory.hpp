@@ -61,19 +61,8 @@ class Trajectory {
   TrajectorySample<S> at(S t) const;
   /// Axis i (0 <= i < kAxes, not checked) at time t.
   AxisSample<S> axis_at(int i, S t) const {
-    const auto k = static_cast<unsigned>(i);
-    switch (kind_) {
-      case Kind::FromState:
-        return from_[k].at(t);
-      case Kind::Ramp: {
-        const S u = t > S(0) ? (t < T_ ? t : T_) : S(0);
-        return AxisSample<S>{ramp_start_(i) + ramp_velocity_(i) * u, t >= S(0) && t < T_ ? ramp_velocity_(i) : S(0),
-                             S(0)};
-      }
-      case Kind::RestToRest:
-        break;
-    }
-    return axes_[k].at(t);
+    if (kind_ == Kind::RestToRest) return axes_[static_cast<unsigned>(i)].at(t);  // the cycle's usual case
+    return moving_axis_at(i, t);
   }
   /// The plan started from a moving state (plan_from); then axis() is not used.
   bool from_state() const { return kind_ == Kind::FromState; }
@@ -92,6 +81,9 @@ class Trajectory {
   bool reference_window(int axis_index, S t0, S ts, int horizon, S* out) const;
 
  private:
+  /// axis_at() of a plan_from() or a plan_ramp() (out of line: the rest-to-rest path stays short).
+  AxisSample<S> moving_axis_at(int i, S t) const;
+
   std::array<AxisProfile<S>, kAxes> axes_{};
   std::array<RetargetProfile<S>, kAxes> from_{};
   Vector6<S> ramp_start_ = Vector6<S>::Zero(), ramp_velocity_ = Vector6<S>::Zero();
@@ -148,6 +140,13 @@ PlanError Trajectory<S>::plan_from(const TrajectorySample<S>& state, const Vecto
   T_ = from_[0].duration();
   error_axis_ = -1;
   return PlanError::None;
+}
+
+template <class S>
+AxisSample<S> Trajectory<S>::moving_axis_at(int i, S t) const {
+  if (kind_ == Kind::FromState) return from_[static_cast<unsigned>(i)].at(t);
+  const S u = t > S(0) ? (t < T_ ? t : T_) : S(0);  // a ramp
+  return AxisSample<S>{ramp_start_(i) + ramp_velocity_(i) * u, t >= S(0) && t < T_ ? ramp_velocity_(i) : S(0), S(0)};
 }
 
 template <class S>

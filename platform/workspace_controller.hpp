@@ -180,33 +180,19 @@ class ReferenceWindows {
               const MpcGainRow<S> (&rows)[kAxes]) {
     using std::abs;
     const bool next = valid_ && ts == ts_ && abs(t - (t_ + ts)) <= kSameTime * ts;
-    const OperatorFrames<S>* mapped = frames != nullptr && !frames->identity() ? frames : nullptr;
-    Sample cache;
-    for (int i = 0; i < kAxes; ++i) {
-      const int n = rows[i].horizon;
-      const int length = 2 * (n + 1);
-      Ring& r = ring_[i];
-      if (next && n == horizon_[i]) {
-        // The window starts one sample later; its new last sample goes in twice (see Ring).
-        r.head = r.head + 2 == length ? 0 : r.head + 2;
-        const AxisSample<S> a = sample(trajectory, mapped, i, t + S(n) * ts, &cache);
-        const int p = r.head + length - 2;
-        const int mirror = p >= length ? p - length : p + length;
-        r.buf[p] = r.buf[mirror] = a.position;
-        r.buf[p + 1] = r.buf[mirror + 1] = a.velocity;
-      } else {
-        if (mapped == nullptr) {
-          trajectory.reference_window(i, t, ts, n, r.buf);
+    if (frames != nullptr && !frames->identity()) {
+      update_mapped(trajectory, *frames, next, t, ts, rows);
+    } else {  // the platform's own trajectory: each axis on its own (the cycle's usual case, kept short)
+      for (int i = 0; i < kAxes; ++i) {
+        const int n = rows[i].horizon;
+        Ring& r = ring_[i];
+        if (next && n == horizon_[i]) {
+          r.push(n, trajectory.axis_at(i, t + S(n) * ts));
         } else {
-          for (int k = 0; k <= n; ++k) {
-            const AxisSample<S> a = sample(trajectory, mapped, i, t + S(k) * ts, &cache);
-            r.buf[2 * k] = a.position;
-            r.buf[2 * k + 1] = a.velocity;
-          }
+          trajectory.reference_window(i, t, ts, n, r.buf);
+          r.mirror(n);
+          horizon_[i] = n;
         }
-        for (int k = 0; k < length; ++k) r.buf[length + k] = r.buf[k];
-        r.head = 0;
-        horizon_[i] = n;
       }
     }
     t_ = t;
@@ -222,23 +208,53 @@ class ReferenceWindows {
   struct Ring {
     S buf[2 * kMpcMaxReference] = {};
     int head = 0;
-  };
-  /// The last mapped sample (all six axes at one time), reused by the axes that ask for the same time.
-  struct Sample {
-    S t = S(0);
-    bool valid = false;
-    Vector6<S> position, velocity;
-  };
-  static AxisSample<S> sample(const Trajectory<S>& trajectory, const OperatorFrames<S>* mapped, int i, S t,
-                              Sample* cache) {
-    if (mapped == nullptr) return trajectory.axis_at(i, t);
-    if (!cache->valid || cache->t != t) {
-      const TrajectorySample<S> s = trajectory.at(t);
-      mapped->to_platform(s.position, s.velocity, &cache->position, &cache->velocity);
-      cache->t = t;
-      cache->valid = true;
+    /// The window starts one sample later; its new last sample goes in twice.
+    void push(int n, const AxisSample<S>& a) {
+      const int length = 2 * (n + 1);
+      head = head + 2 == length ? 0 : head + 2;
+      const int p = head + length - 2;
+      const int m = p >= length ? p - length : p + length;
+      buf[p] = buf[m] = a.position;
+      buf[p + 1] = buf[m + 1] = a.velocity;
     }
-    return AxisSample<S>{cache->position(i), cache->velocity(i), S(0)};
+    /// A window written from buf[0]: its copy after it, head at 0.
+    void mirror(int n) {
+      const int length = 2 * (n + 1);
+      for (int k = 0; k < length; ++k) buf[length + k] = buf[k];
+      head = 0;
+    }
+  };
+  /// update() through the operator's frames: each sample time is mapped once (all six axes), and the
+  /// axes that share a horizon share it.
+  void update_mapped(const Trajectory<S>& trajectory, const OperatorFrames<S>& frames, bool next, S t, S ts,
+                     const MpcGainRow<S> (&rows)[kAxes]) {
+    S mapped_t = S(0);
+    bool have = false;
+    Vector6<S> position, velocity;
+    auto sample = [&](int i, S at) {
+      if (!have || mapped_t != at) {
+        const TrajectorySample<S> s = trajectory.at(at);
+        frames.to_platform(s.position, s.velocity, &position, &velocity);
+        mapped_t = at;
+        have = true;
+      }
+      return AxisSample<S>{position(i), velocity(i), S(0)};
+    };
+    for (int i = 0; i < kAxes; ++i) {
+      const int n = rows[i].horizon;
+      Ring& r = ring_[i];
+      if (next && n == horizon_[i]) {
+        r.push(n, sample(i, t + S(n) * ts));
+      } else {
+        for (int k = 0; k <= n; ++k) {
+          const AxisSample<S> a = sample(i, t + S(k) * ts);
+          r.buf[2 * k] = a.position;
+          r.buf[2 * k + 1] = a.velocity;
+        }
+        r.mirror(n);
+        horizon_[i] = n;
+      }
+    }
   }
 
   Ring ring_[kAxes];

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "platform/round_to_int.hpp"
+
 namespace sixdof::protocol {
 
 namespace {
@@ -16,7 +18,7 @@ using hal::CanFrame;
 // (-fsingle-precision-constant), and the table must hold the same doubles there as on the host.
 constexpr double ratio(int64_t numerator, int64_t denominator) { return double(numerator) / double(denominator); }
 
-constexpr int32_t round_to_int(double x) { return static_cast<int32_t>(x >= 0 ? x + ratio(1, 2) : x - ratio(1, 2)); }
+constexpr int32_t nearest_int(double x) { return static_cast<int32_t>(x >= 0 ? x + ratio(1, 2) : x - ratio(1, 2)); }
 
 constexpr SignalDef scaled(const char* name, uint8_t start, uint8_t length, bool is_signed, double factor,
                            double offset, double min, double max, const char* unit) {
@@ -31,8 +33,8 @@ constexpr SignalDef scaled(const char* name, uint8_t start, uint8_t length, bool
                    unit,
                    nullptr,
                    0,
-                   round_to_int((min - offset) / factor),
-                   round_to_int((max - offset) / factor),
+                   nearest_int((min - offset) / factor),
+                   nearest_int((max - offset) / factor),
                    static_cast<float>(factor),
                    static_cast<float>(offset)};
 }
@@ -310,7 +312,7 @@ class Packer {
     if (!std::isfinite(phys)) return fail(Result::OutOfRange);
     const float steps = (phys - s->offset_f) / s->factor_f;
     if (!(steps > -1.0e9f && steps < 1.0e9f)) return fail(Result::OutOfRange);
-    const long raw = std::lround(steps);
+    const int32_t raw = sixdof::round_to_int(steps);  // |steps| < 1e9: checked above
     if (raw < s->raw_min || raw > s->raw_max) return fail(Result::OutOfRange);
     put(*s, static_cast<int32_t>(raw));
   }
@@ -477,13 +479,49 @@ Result decode_pose(MessageKind kind, const CanFrame& f, M* out) {
 }
 
 /// The telemetry poses: two axes and the cycle, {a, b, cycle} aggregates.
-Result encode_pair(MessageKind kind, float a, float b, uint8_t cycle, CanFrame* out) {
-  Packer p(kind);
-  p.real(a);
-  p.real(b);
-  p.integer(cycle);
-  return p.finish(out);
+/// The raw value of a real signal: the Packer's rule (finite, rounded half away from zero, within the raw
+/// range), false when it is out of range.
+bool raw_of(const SignalDef& s, float phys, int32_t* raw) {
+  if (!std::isfinite(phys)) return false;
+  const float steps = (phys - s.offset_f) / s.factor_f;
+  if (!(steps > -1.0e9f && steps < 1.0e9f)) return false;
+  *raw = sixdof::round_to_int(steps);
+  return *raw >= s.raw_min && *raw <= s.raw_max;
 }
+
+/// The six telemetry pose frames go out every telemetry period: a direct encoding of their fixed layout
+/// (two real signals, then the 8-bit cycle, as kPoseXY/kPoseZRoll/kPosePitchYaw say: checked below), not
+/// the Packer's signal-by-signal walk — a third of the telemetry's share of the Cortex-M4 cycle.
+Result encode_pair(MessageKind kind, float a, float b, uint8_t cycle, CanFrame* out) {
+  if (out == nullptr) return Result::NullArgument;
+  const MessageDef& d = kMessages[static_cast<size_t>(kind) - 1];
+  const SignalDef* s = d.signals;
+  int32_t ra = 0, rb = 0;
+  if (!raw_of(s[0], a, &ra) || !raw_of(s[1], b, &rb)) return Result::OutOfRange;
+  const uint64_t bits = (static_cast<uint64_t>(static_cast<uint32_t>(ra)) & low_mask(s[0].length)) << s[0].start |
+                        (static_cast<uint64_t>(static_cast<uint32_t>(rb)) & low_mask(s[1].length)) << s[1].start |
+                        static_cast<uint64_t>(cycle) << s[2].start;
+  CanFrame f;
+  f.id = d.id;
+  f.dlc = d.dlc;
+  f.extended = false;
+  f.rtr = false;
+  for (uint8_t i = 0; i < 8; ++i) f.data[i] = static_cast<uint8_t>(bits >> (8 * i));
+  *out = f;
+  return Result::Ok;
+}
+/// encode_pair's layout assumption, for each message it encodes.
+constexpr bool is_pair(const MessageDef& m) {
+  return m.signal_count == 3 && m.dlc == 8 && m.signals[0].values == nullptr && m.signals[1].values == nullptr &&
+         m.signals[2].length == 8 && m.signals[2].raw_min == 0 && m.signals[2].raw_max == 255;
+}
+static_assert(is_pair(kMessages[static_cast<size_t>(MessageKind::PoseActualXY) - 1]) &&
+                  is_pair(kMessages[static_cast<size_t>(MessageKind::PoseActualZRoll) - 1]) &&
+                  is_pair(kMessages[static_cast<size_t>(MessageKind::PoseActualPitchYaw) - 1]) &&
+                  is_pair(kMessages[static_cast<size_t>(MessageKind::PoseReferenceXY) - 1]) &&
+                  is_pair(kMessages[static_cast<size_t>(MessageKind::PoseReferenceZRoll) - 1]) &&
+                  is_pair(kMessages[static_cast<size_t>(MessageKind::PoseReferencePitchYaw) - 1]),
+              "encode_pair's layout");
 template <typename M>
 Result decode_pair(MessageKind kind, const CanFrame& f, M* out) {
   if (out == nullptr) return Result::NullArgument;

@@ -17,13 +17,13 @@ TEST(FirmwareConfig, BusLoad) {
   CHECK_EQUAL(135u, hal::can_frame_bits(8));
   FirmwareConfig c = generated::default_firmware_config();
   c.telemetry_divider = 255;
-  // SYNC + 6 RPDO + 6 TPDO = 1555 bits (+ a trace of telemetry: six 8-byte poses, Status (6 bytes) and
-  // CycleStats (7 bytes), 1050 bits): 39 % at 250 Hz, 78 % at 500 Hz.
-  DOUBLES_EQUAL(1555 + 1050.0 / 255, bits_per_cycle(c), 2e-4);  // float: 1.2e-4 resolution at 1559
-  c.ts = 0.004;
-  DOUBLES_EQUAL((1555 + 1050.0 / 255) * 250 / 1e6, bus_load(c), 1e-5);
-  c.ts = 0.002;
-  DOUBLES_EQUAL((1555 + 1050.0 / 255) * 500 / 1e6, bus_load(c), 1e-5);
+  // SYNC + 6 RPDO + 6 TPDO = 1555 bits (+ a trace of telemetry: six 8-byte poses and Status (6 bytes), 925
+  // bits, every 255th cycle, and CycleStats, 125 bits, once a second): 39 % at 250 Hz, 78 % at 500 Hz.
+  c.ts = 0.004f;
+  DOUBLES_EQUAL(1555 + 925.0 / 255 + 125 * 0.004, bits_per_cycle(c), 2e-4);  // float: 1.2e-4 resolution at 1559
+  DOUBLES_EQUAL((1555 + 925.0 / 255 + 125 * 0.004) * 250 / 1e6, bus_load(c), 1e-5);
+  c.ts = 0.002f;
+  DOUBLES_EQUAL((1555 + 925.0 / 255 + 125 * 0.002) * 500 / 1e6, bus_load(c), 1e-5);
   CHECK_TRUE(validate(c) == FirmwareConfigError::BusOverload);
   c.bus_load_limit = 0.8;
   CHECK_TRUE(validate(c) == FirmwareConfigError::None);

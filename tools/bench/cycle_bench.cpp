@@ -513,14 +513,15 @@ class Parts {
       return probe_->leg_length(0);
     });
     part(m, "encode", ph, idx, [&](size_t k) {
-      // Status, the four pose frames and CycleStats, as at every telemetry_divider-th cycle.
+      // Status, the six pose frames and CycleStats, as at every telemetry_divider-th cycle.
       const Record& r = rec(k);
       protocol::Status st;
       st.state = protocol::ControllerState::Moving;
       st.controller = p == Phase::Mpc ? protocol::ControllerType::Mpc : protocol::ControllerType::Pi;
       st.drives_enabled = st.move_active = st.heartbeat_ok = true;
       st.move_id = uint8_t(r.trajectory);
-      telemetry_.publish(r.now_us, 0, st, r.pose, r.reference, stats_);
+      telemetry_.publish_status(st);
+      telemetry_.publish_poses(r.now_us, 0, r.pose, r.reference, stats_);
       return telemetry_.bus_load();
     });
     bus_part(m, ph, idx);
