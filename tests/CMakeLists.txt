@@ -117,7 +117,7 @@ target_link_options(integration_fault_soak PRIVATE -Wl,--wrap=malloc,--wrap=call
 # The Linux programs' host-side code: sixdof-drivesim's fault schedule, sixdof-ctl's stream file and
 # client (against the sim board), sixdof-host's image.
 sixdof_add_cpputest(unit_tools_linux LABEL unit
-  SOURCES unit/test_linux_tools.cpp
+  SOURCES unit/test_linux_tools.cpp unit/test_ctl_operator.cpp
   LIBS sixdof_drivesim sixdof_ctl sixdof_host_image)
 
 # ---- guard: the core suites stay independent of the host tools -----------------------------------

@@ -1,6 +1,7 @@
 #include "tools/ctl/client.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <iomanip>
 #include <iostream>
@@ -35,6 +36,17 @@ const char* fault_name(protocol::FaultCode f) {
 const char* reason_name(protocol::AckReason r) {
   return protocol::value_name(MessageKind::CommandAck, "Reason", int32_t(r));
 }
+
+const char* outcome_name(protocol::MoveOutcome o) {
+  return protocol::value_name(MessageKind::MoveResult, "Outcome", int32_t(o));
+}
+const char* limit_name(protocol::LimitKind l) { return protocol::value_name(MessageKind::CheckResult, "Limit", int32_t(l)); }
+const char* drive_state_name(protocol::DriveState402 d) {
+  return protocol::value_name(MessageKind::DriveStates, "Drive1", int32_t(d));
+}
+
+/// Move id `a` is after `b` (8-bit serial numbers, as the controller compares them).
+bool later(uint8_t a, uint8_t b) { return a != b && uint8_t(a - b) < 128; }
 
 bool at_rest(const protocol::Status& s) {
   return s.state == ControllerState::Armed || s.state == ControllerState::Disarmed;
@@ -87,6 +99,121 @@ std::vector<StreamPoint> read_stream_csv(std::istream& in, const std::string& na
   return points;
 }
 
+std::vector<JogKey> read_jog_script(std::istream& in, const std::string& name) {
+  std::vector<JogKey> keys;
+  std::string line;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty() || line[0] == '#') continue;
+    const std::string where = name + ":" + std::to_string(number) + ": ";
+    std::istringstream row(line);
+    std::string t_text, key_text, extra;
+    if (!(row >> t_text >> key_text) || (row >> extra))
+      throw std::invalid_argument(where + "`T KEY` expected (seconds, a key or space or quit)");
+    JogKey k;
+    size_t used = 0;
+    try {
+      k.t = std::stod(t_text, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != t_text.size() || !std::isfinite(k.t) || k.t < 0)
+      throw std::invalid_argument(where + "\"" + t_text + "\" is not a time in seconds from 0");
+    if (!keys.empty() && k.t < keys.back().t) throw std::invalid_argument(where + "times must not decrease");
+    if (key_text == "space") {
+      k.key = ' ';
+    } else if (key_text == "quit") {
+      k.key = 'q';
+    } else if (key_text.size() == 1 && std::isprint(static_cast<unsigned char>(key_text[0]))) {
+      k.key = key_text[0];
+    } else {
+      throw std::invalid_argument(where + "\"" + key_text + "\" is not a key (one character, space or quit)");
+    }
+    keys.push_back(k);
+  }
+  if (keys.empty()) throw std::invalid_argument(name + ": no key events");
+  return keys;
+}
+
+bool ScriptKeys::next(double t, char* key) {
+  if (next_ >= keys_.size() || keys_[next_].t > t) return false;
+  *key = keys_[next_++].key;
+  return true;
+}
+
+namespace {
+/// The jog keys: axis k is jogged minus by kJogMinus[k], plus by kJogPlus[k].
+constexpr char kJogMinus[6] = {'a', 's', 'f', 'j', 'k', 'u'};
+constexpr char kJogPlus[6] = {'d', 'w', 'r', 'l', 'i', 'o'};
+}  // namespace
+
+JogKeys::Effect JogKeys::press(char key, uint64_t now_us) {
+  const char k = char(std::tolower(static_cast<unsigned char>(key)));
+  for (int i = 0; i < 6; ++i) {
+    if (k != kJogMinus[i] && k != kJogPlus[i]) continue;
+    const int d = k == kJogPlus[i] ? 1 : -1;
+    const bool changed = direction_[i] != d;
+    direction_[i] = d;
+    pressed_us_[i] = now_us;
+    return changed ? Effect::Changed : Effect::None;
+  }
+  if (k == ' ') {
+    const bool was = moving();
+    stop_all();
+    return was ? Effect::Changed : Effect::None;
+  }
+  if (k >= '0' && k <= '9') {
+    const double s = k == '0' ? 1.0 : double(k - '0') / 10.0;
+    const bool changed = s != speed_;
+    speed_ = s;
+    return changed ? Effect::Changed : Effect::None;
+  }
+  if (k == 't') {  // the velocities are in the frame's axes: a change of frame stops first
+    stop_all();
+    frame_ = frame_ == protocol::JogFrame::Work ? protocol::JogFrame::Tool : protocol::JogFrame::Work;
+    return Effect::Changed;
+  }
+  if (k == 'q' || k == '\033' || k == '\003' || k == '\004') return Effect::Quit;  // q, Esc, Ctrl-C, Ctrl-D
+  return Effect::Unknown;
+}
+
+bool JogKeys::expire(uint64_t now_us) {
+  bool changed = false;
+  for (int i = 0; i < 6; ++i) {
+    if (direction_[i] != 0 && now_us - pressed_us_[i] > kReleaseUs) {
+      direction_[i] = 0;
+      changed = true;
+    }
+  }
+  return changed;
+}
+
+bool JogKeys::moving() const {
+  return std::any_of(direction_, direction_ + 6, [](int d) { return d != 0; });
+}
+
+protocol::JogCommand JogKeys::command(uint8_t counter) const {
+  protocol::JogCommand j;
+  for (int i = 0; i < 6; ++i) j.velocity[i] = float(direction_[i] * speed_);
+  j.frame = frame_;
+  j.counter = counter;
+  return j;
+}
+
+std::string JogKeys::describe() const {
+  std::ostringstream o;
+  o << "jog";
+  for (int i = 0; i < 6; ++i) {
+    if (direction_[i] != 0) o << " " << (direction_[i] > 0 ? "+" : "-") << kAxisNames[i];
+  }
+  if (!moving()) o << " -";
+  o << ", speed " << std::setprecision(3) << speed_ << ", frame "
+    << (frame_ == protocol::JogFrame::Work ? "work" : "tool");
+  return o.str();
+}
+
 Client::Client(hal::CanBus& bus, Pump pump, std::ostream& out, std::ostream& err, bool terminal)
     : node_(bus), pump_(std::move(pump)), out_(out), err_(err), terminal_(terminal) {
   node_.listener = this;
@@ -96,6 +223,26 @@ void Client::on_telemetry(const sim::TelemetryRow& r) {
   last_row_ = r;
   ++rows_;
   if (on_row_) on_row_(r);
+}
+
+void Client::on_ack(const protocol::CommandAck& a) {
+  if (a.acked_id == protocol::kIdJogCommand && !a.accepted) jog_refusal_ = a;
+}
+
+void Client::on_frame(const hal::CanFrame& f) {
+  protocol::MoveResult r;
+  if (watched_ >= 0 && protocol::classify(f) == MessageKind::MoveResult && protocol::decode(f, &r) == protocol::Result::Ok &&
+      r.move_id == watched_) {
+    result_ = r;
+    have_result_ = true;
+  }
+}
+
+std::string Client::pose_text() const {
+  std::ostringstream o;
+  for (int i = 0; i < 6; ++i) o << (i > 0 ? " " : "") << kAxisNames[i] << " " << fixed_shown(i, last_row_.actual[i]);
+  o << " (mm, deg)";
+  return o.str();
 }
 
 bool Client::pump(uint64_t* now) {
@@ -240,43 +387,53 @@ int Client::silent_exit(const char* during) {
   return exit_code::kTimeout;
 }
 
-int Client::move(const MoveRequest& m) {
+int Client::latch(const MoveRequest& m, const char* during, uint8_t* id, Vector6<double>* target) {
   if (!(m.speed >= 0.005 && m.speed <= 1)) {
     err_ << "sixdof-ctl: --speed must be 0.005..1\n";
     return exit_code::kUsage;
   }
   if (const int c = connect()) return c;
-  if (faulted()) return fault_exit("move");
+  if (faulted()) return fault_exit(during);
   const uint32_t before = rows_;
   if (!wait([&] { return rows_ > before; }, answer_timeout_us)) {
-    err_ << "sixdof-ctl: move: no pose telemetry from the controller\n";
+    err_ << "sixdof-ctl: " << during << ": no pose telemetry from the controller\n";
     return exit_code::kTimeout;
   }
-  Vector6<double> target = m.pose;
+  *target = m.pose;
   if (!m.absolute) {
-    for (int i = 0; i < 6; ++i) target[i] += double(last_row_.actual[i]);
+    for (int i = 0; i < 6; ++i) (*target)[i] += double(last_row_.actual[i]);
   }
   if (node_.last_status().state == ControllerState::Disarmed) {  // a move arms the platform first
     const hal::CanFrame arm = node_.mode_frame(ModeCommandCode::Arm);
     if (const int r = command(arm, arm.data[1])) return r;
   }
-  const uint8_t id = uint8_t(node_.last_status().move_id + 1);
-  const Vector6<float> t = target.cast<float>();
-  protocol::MoveTargetPosition p{t[0], t[1], t[2], id};
-  protocol::MoveTargetOrientation o{t[3], t[4], t[5], id};
+  // The next move id: Status.MoveId is the last executed move (the running one, when this re-targets it).
+  *id = uint8_t(node_.last_status().move_id + 1);
+  const Vector6<float> t = target->cast<float>();
+  protocol::MoveTargetPosition p{t[0], t[1], t[2], *id};
+  protocol::MoveTargetOrientation o{t[3], t[4], t[5], *id};
   hal::CanFrame fp, fo;
   if (protocol::encode(p, &fp) != protocol::Result::Ok || protocol::encode(o, &fo) != protocol::Result::Ok) {
-    err_ << "sixdof-ctl: move: the target is outside the protocol's range (±1 m, ±1.3 rad)\n";
+    err_ << "sixdof-ctl: " << during << ": the target is outside the protocol's range (±1 m, ±1.3 rad)\n";
     return exit_code::kUsage;
   }
-  if (const int r = command(fp, id)) return r;
-  if (const int r = command(fo, id)) return r;
+  if (const int r = command(fp, *id)) return r;
+  return command(fo, *id);
+}
+
+int Client::move(const MoveRequest& m) {
+  uint8_t id = 0;
+  Vector6<double> target;
+  if (const int r = latch(m, "move", &id, &target)) return r;
+  watched_ = id;
+  have_result_ = false;
   if (const int r = command(node_.execute_frame(id, float(m.speed), m.profile), id)) return r;
 
-  // Until the controller is at rest with this move done, in position.
+  // Until the move's MoveResult (or, should that frame be lost, a Status at rest with this move done, or
+  // with a later move running: re-targeted).
   const uint64_t start = now_;
   uint64_t last_line = 0;
-  const bool done = wait(
+  const bool ended = wait(
       [&] {
         const protocol::Status& s = node_.last_status();
         if (terminal_ && now_ - last_line >= 100000 && rows_ > 0) {
@@ -286,16 +443,40 @@ int Client::move(const MoveRequest& m) {
           out_ << "\r\033[Kmoving " << std::fixed << std::setprecision(1) << double(now_ - start) / 1e6 << " s, "
                << std::setprecision(3) << std::sqrt(d) * 1e3 << " mm to go" << std::flush;
         }
-        return faulted() || silent() || (s.move_id == id && !s.move_active && at_rest(s));
+        return have_result_ || faulted() || silent() || later(s.move_id, id) ||
+               (s.move_id == id && !s.move_active && at_rest(s));
       },
       move_timeout_us);
   if (terminal_) out_ << "\r\033[K";
+  watched_ = -1;
   if (faulted()) return fault_exit("move");
   if (silent()) return silent_exit("move");
-  if (!done) {
+  if (!ended) {
     err_ << "sixdof-ctl: move: not finished in " << move_timeout_us / 1000000 << " s\n";
     return exit_code::kTimeout;
   }
+  const bool retargeted = have_result_ ? result_.outcome == protocol::MoveOutcome::Retargeted
+                                       : later(node_.last_status().move_id, id);
+  if (retargeted) {
+    // Another client's MoveExecute took the move over; its Status names the new move (the Status after
+    // the MoveResult may come a period later).
+    wait([&] { return later(node_.last_status().move_id, id); }, answer_timeout_us);
+    out_ << "re-targeted by move " << int(node_.last_status().move_id) << " after " << std::fixed
+         << std::setprecision(2) << double(now_ - start) / 1e6 << " s";
+    if (have_result_)
+      out_ << "; its error then " << std::setprecision(0) << double(result_.position_error) * 1e6 << " µm, "
+           << double(result_.orientation_error) * 1e6 << " µrad";
+    out_ << "\n";
+    return exit_code::kDone;
+  }
+  // A stopped move brakes on after its MoveResult: until the controller is at rest.
+  if (!wait([&] { return faulted() || silent() || (!node_.last_status().move_active && at_rest(node_.last_status())); },
+            move_timeout_us)) {
+    err_ << "sixdof-ctl: move: not at rest in " << move_timeout_us / 1000000 << " s\n";
+    return exit_code::kTimeout;
+  }
+  if (faulted()) return fault_exit("move");
+  if (silent()) return silent_exit("move");
   // The final pose: the next telemetry row after the move ended.
   const uint32_t after = rows_;
   wait([&] { return rows_ > after; }, answer_timeout_us);
@@ -304,6 +485,261 @@ int Client::move(const MoveRequest& m) {
   for (int i = 0; i < 6; ++i)
     out_ << " " << kAxisNames[i] << " " << fixed_shown(i, double(last_row_.actual[i]) - target[i], 1);
   out_ << " (mm, deg)\n";
+  if (have_result_) {
+    out_ << "result " << outcome_name(result_.outcome) << ", position error " << std::setprecision(0)
+         << double(result_.position_error) * 1e6 << " µm, orientation error " << double(result_.orientation_error) * 1e6
+         << " µrad\n";
+  } else {
+    out_ << "result not received (no MoveResult from the controller)\n";
+  }
+  return exit_code::kDone;
+}
+
+int Client::check(const MoveRequest& m) {
+  uint8_t id = 0;
+  Vector6<double> target;
+  if (const int r = latch(m, "check", &id, &target)) return r;
+  const uint32_t before = node_.reports().checks;
+  protocol::MoveCheck c{id, m.profile, float(m.speed), float(m.speed), float(m.speed)};
+  if (!node_.send(c)) {
+    err_ << "sixdof-ctl: the bus did not take the frame\n";
+    return exit_code::kTimeout;
+  }
+  const protocol::CheckResult& r = node_.reports().check;
+  if (!wait([&] { return node_.reports().checks > before && r.move_id == id; }, answer_timeout_us)) {
+    err_ << "sixdof-ctl: check: no CheckResult from the controller\n";
+    return exit_code::kTimeout;
+  }
+  if (r.reachable) {
+    out_ << "reachable\n";
+    return exit_code::kDone;
+  }
+  out_ << "unreachable: " << reason_name(r.reason);
+  if (r.limit != protocol::LimitKind::None) {
+    out_ << ": " << limit_name(r.limit);
+    if (r.limit == protocol::LimitKind::Leg) {
+      out_ << " " << int(r.index) + 1;  // legs 1..6, as the DBC's Leg1..Leg6
+    } else if (r.limit != protocol::LimitKind::Singularity && r.index < 6) {
+      out_ << " " << kAxisNames[r.index];
+    }
+    out_ << " at " << std::fixed << std::setprecision(0) << double(r.path_fraction) * 100 << "% of the path";
+  }
+  out_ << "\n";
+  return exit_code::kRefused;
+}
+
+int Client::query(protocol::QueryItem item, const std::function<uint32_t()>& count) {
+  const uint32_t before = count();
+  const uint8_t tag = query_tag_++;
+  hal::CanFrame f;
+  protocol::encode(protocol::Query{item, tag}, &f);
+  if (const int r = command(f, tag)) return r;
+  if (!wait([&] { return count() != before; }, answer_timeout_us)) {
+    err_ << "sixdof-ctl: no report after the query's ack\n";
+    return exit_code::kTimeout;
+  }
+  return exit_code::kDone;
+}
+
+int Client::frame(protocol::FrameId id, const Vector6<double>* value) {
+  using protocol::FrameId;
+  const bool pivot = id == FrameId::Pivot;
+  const char* name = id == FrameId::Work ? "work frame" : (id == FrameId::Tool ? "tool frame" : "pivot");
+  const char* in = id == FrameId::Work ? "in the base frame" : "in the platform frame";
+  const int axes = pivot ? 3 : 6;
+  const auto print = [&](const char* label, const float* v) {
+    out_ << label;
+    for (int i = 0; i < axes; ++i) out_ << " " << kAxisNames[i] << " " << fixed_shown(i, v[i]);
+    out_ << (pivot ? " (mm, " : " (mm, deg; ") << in << ")\n";
+  };
+  if (value == nullptr) {
+    if (const int c = connect()) return c;
+    const protocol::QueryItem item = id == FrameId::Work   ? protocol::QueryItem::WorkFrame
+                                     : id == FrameId::Tool ? protocol::QueryItem::ToolFrame
+                                                           : protocol::QueryItem::Pivot;
+    if (const int r = query(item, [&] { return node_.reports().frame_reports; })) return r;
+    print(name, node_.reports().frame[int(id)]);
+    return exit_code::kDone;
+  }
+  const Vector6<double>& v = *value;
+  protocol::FrameSetPosition p{id, float(v[0]), float(v[1]), float(v[2])};
+  protocol::FrameSetOrientation o{id, float(v[3]), float(v[4]), float(v[5])};
+  hal::CanFrame fp, fo;
+  if (protocol::encode(p, &fp) != protocol::Result::Ok ||
+      (!pivot && protocol::encode(o, &fo) != protocol::Result::Ok)) {
+    err_ << "sixdof-ctl: " << name << ": outside the protocol's range (±1000 mm, ±74.48 deg)\n";
+    return exit_code::kUsage;
+  }
+  if (const int c = connect()) return c;
+  if (const int r = command(fp, uint8_t(id))) return r;
+  if (!pivot) {
+    if (const int r = command(fo, uint8_t(id))) {
+      if (r == exit_code::kRefused) err_ << "sixdof-ctl: " << name << ": its position was set, its orientation not\n";
+      return r;
+    }
+  }
+  // What went on the wire (10 µm, 10 µrad steps).
+  float sent[6] = {};
+  protocol::decode(fp, &p);
+  sent[0] = p.x, sent[1] = p.y, sent[2] = p.z;
+  if (!pivot) {
+    protocol::decode(fo, &o);
+    sent[3] = o.roll, sent[4] = o.pitch, sent[5] = o.yaw;
+  }
+  print((std::string(name) + " set:").c_str(), sent);
+  return exit_code::kDone;
+}
+
+int Client::limits(int axis, double lower, double upper) {
+  const auto print = [&](int i, float lo, float up) {
+    out_ << kAxisNames[i] << " " << fixed_shown(i, lo) << " .. " << fixed_shown(i, up) << (i < 3 ? " mm\n" : " deg\n");
+  };
+  if (axis < 0) {
+    if (const int c = connect()) return c;
+    if (const int r = query(protocol::QueryItem::SoftLimits, [&] { return node_.reports().limit_reports; })) return r;
+    for (int i = 0; i < 6; ++i) print(i, node_.reports().lower[i], node_.reports().upper[i]);
+    return exit_code::kDone;
+  }
+  if (!(lower <= upper)) {
+    err_ << "sixdof-ctl: limits: LOWER must not be above UPPER\n";
+    return exit_code::kUsage;
+  }
+  protocol::SoftLimitSet l{uint8_t(axis), float(lower), float(upper)};
+  hal::CanFrame f;
+  if (axis > 5 || protocol::encode(l, &f) != protocol::Result::Ok) {
+    err_ << "sixdof-ctl: limits: outside the protocol's range (±4000 mm, ±183 deg)\n";
+    return exit_code::kUsage;
+  }
+  if (const int c = connect()) return c;
+  if (const int r = command(f, uint8_t(axis))) return r;
+  protocol::decode(f, &l);
+  out_ << "limits set: ";
+  print(axis, l.lower, l.upper);
+  return exit_code::kDone;
+}
+
+int Client::legs() {
+  if (const int c = connect()) return c;
+  if (const int r = query(protocol::QueryItem::LegLengths, [&] { return node_.reports().leg_reports; })) return r;
+  out_ << "legs";
+  for (int i = 0; i < 6; ++i)
+    out_ << " " << i + 1 << " " << std::fixed << std::setprecision(3) << double(node_.reports().legs[i]) * 1e3;
+  out_ << " (mm)\n";
+  return exit_code::kDone;
+}
+
+int Client::drives() {
+  if (const int c = connect()) return c;
+  if (const int r = query(protocol::QueryItem::DriveStates, [&] { return node_.reports().drive_reports; })) return r;
+  out_ << "drives";
+  for (int i = 0; i < 6; ++i) out_ << " " << i + 1 << " " << drive_state_name(node_.reports().drives.drive[i]);
+  out_ << "\n";
+  return exit_code::kDone;
+}
+
+void Client::send_jog(const protocol::JogCommand& j) { node_.send(j); }
+
+int Client::jog(const JogOptions& options, KeySource& keys) {
+  if (!(options.speed >= 0.05 && options.speed <= 1)) {
+    err_ << "sixdof-ctl: --speed must be 0.05..1\n";
+    return exit_code::kUsage;
+  }
+  if (const int c = connect()) return c;
+  if (faulted()) return fault_exit("jog");
+  const uint32_t before = rows_;
+  if (!wait([&] { return rows_ > before; }, answer_timeout_us)) {
+    err_ << "sixdof-ctl: jog: no pose telemetry from the controller\n";
+    return exit_code::kTimeout;
+  }
+  if (node_.last_status().state == ControllerState::Disarmed) {
+    const hal::CanFrame arm = node_.mode_frame(ModeCommandCode::Arm);
+    if (const int r = command(arm, arm.data[1])) return r;
+  }
+  JogKeys k(options.speed, options.frame);
+  jog_refusal_ = protocol::CommandAck{};
+  const uint64_t start = now_;
+  uint64_t last_send = 0, last_line = 0;
+  uint8_t counter = 0;
+  bool was_moving = false, zeros_due = false, quit = false, interrupted = false;
+  uint64_t zeros_until = 0;
+  const auto line = [&] {
+    if (terminal_) out_ << "\r\033[K";
+    out_ << state_name(node_.last_status().state) << " " << pose_text() << "; " << k.describe();
+    out_ << (terminal_ ? "" : "\n") << std::flush;
+  };
+  if (!terminal_) line();
+  uint64_t t = now_;
+  while (!quit) {
+    if (!pump(&t)) {
+      interrupted = true;
+      break;
+    }
+    if (faulted()) {
+      if (terminal_) out_ << "\n";
+      return fault_exit("jog");
+    }
+    if (silent()) {
+      if (terminal_) out_ << "\n";
+      return silent_exit("jog");
+    }
+    if (jog_refusal_.acked_id != 0) {
+      k.stop_all();
+      send_jog(k.command(counter++));
+      if (terminal_) out_ << "\n";
+      err_ << "sixdof-ctl: jog: refused: " << reason_name(jog_refusal_.reason) << " (" << int(jog_refusal_.reason)
+           << "); " << describe(node_.last_status()) << "\n";
+      return exit_code::kRefused;
+    }
+    bool changed = false;
+    char key = 0;
+    while (!quit && keys.next(double(t - start) / 1e6, &key)) {
+      const JogKeys::Effect e = k.press(key, t);
+      quit = e == JogKeys::Effect::Quit;
+      changed = changed || e == JogKeys::Effect::Changed;
+    }
+    if (quit) break;
+    changed = k.expire(t) || changed;
+    const bool moving = k.moving();
+    if (was_moving && !moving) {  // stopped: zeros with fresh counters for a while, so it brakes at once
+      zeros_due = true;
+      zeros_until = t + 2 * kJogPeriodUs;
+    }
+    if (moving && (changed || t - last_send >= kJogPeriodUs)) {
+      send_jog(k.command(counter++));
+      last_send = t;
+    } else if (!moving && zeros_due && (changed || t - last_send >= kJogPeriodUs)) {
+      send_jog(k.command(counter++));
+      last_send = t;
+      zeros_due = t < zeros_until;
+    }
+    was_moving = moving;
+    if (terminal_ ? t - last_line >= 100000 : changed) {
+      line();
+      last_line = t;
+    }
+    if (keys.ended() && !moving && !zeros_due) break;  // a script's end, once nothing jogs
+  }
+  // Quit (or interrupted): stop every axis, then until the controller has braked to rest.
+  if (k.moving() || was_moving) {
+    k.stop_all();
+    send_jog(k.command(counter++));
+  }
+  if (interrupted) {
+    if (terminal_) out_ << "\n";
+    return exit_code::kDone;
+  }
+  const bool rested = wait(
+      [&] { return faulted() || silent() || node_.last_status().state != ControllerState::Jogging; }, 10000000);
+  if (terminal_) out_ << "\r\033[K";
+  if (faulted()) return fault_exit("jog");
+  if (silent()) return silent_exit("jog");
+  if (!rested) {
+    err_ << "sixdof-ctl: jog: not at rest 10 s after the last key\n";
+    return exit_code::kTimeout;
+  }
+  const uint32_t after = rows_;
+  wait([&] { return rows_ > after; }, answer_timeout_us);
+  out_ << "jog done: " << state_name(node_.last_status().state) << " " << pose_text() << "\n";
   return exit_code::kDone;
 }
 

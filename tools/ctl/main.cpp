@@ -1,14 +1,21 @@
 // sixdof-ctl: the supervising computer's side, as a person uses it, on a SocketCAN interface.
 //   sixdof-ctl --can vcan0 status | arm | disarm | reset | estop | stop | mode mpc|pi
 //   sixdof-ctl --can vcan0 move X,Y,Z,ROLL,PITCH,YAW [--absolute] [--profile trapezoid|scurve] [--speed 0..1]
+//   sixdof-ctl --can vcan0 check X,Y,Z,ROLL,PITCH,YAW [--absolute] [--profile trapezoid|scurve] [--speed 0..1]
 //   sixdof-ctl --can vcan0 stream FILE.csv | watch [--duration S] | record FILE.csv [--duration S]
+//   sixdof-ctl --can vcan0 pivot [X,Y,Z] | work [X,Y,Z,ROLL,PITCH,YAW] | tool [X,Y,Z,ROLL,PITCH,YAW]
+//   sixdof-ctl --can vcan0 limits [AXIS LOWER UPPER] | legs | drives
+//   sixdof-ctl --can vcan0 jog [--frame work|tool] [--speed 0.05..1] [--script FILE]
 // mm and degrees on the command line and in files. It sends the supervisor heartbeat for as long as it
 // runs. Exit codes (tools/ctl/client.hpp): 0 done, 1 refused, 2 bad usage, 3 fault, 4 timeout or no
 // controller.
+#include <termios.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstring>
 #include <iostream>
 #include <sstream>
@@ -38,13 +45,31 @@ struct RecordFile final : RecordSink {
   bool failed() const override { return file.failed(); }
 };
 
-Vector6<double> parse_pose(const std::string& text) {
+constexpr double kPi = 3.14159265358979323846;
+
+/// A number as a person types it: all of `text`, finite.
+double parse_number(const std::string& text, const char* what) {
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v))
+    throw CLI::ValidationError(what, "\"" + text + "\" is not a number");
+  return v;
+}
+
+/// `count` comma-separated values x,y,z[,roll,pitch,yaw] in mm and degrees, in m and rad.
+Vector6<double> parse_pose(const std::string& text, int count = 6) {
+  const char* expected = count == 6 ? "six values x,y,z,roll,pitch,yaw expected" : "three values x,y,z expected";
   std::istringstream in(text);
-  Vector6<double> p;
-  for (int i = 0; i < 6; ++i) {
+  Vector6<double> p = Vector6<double>::Zero();
+  for (int i = 0; i < count; ++i) {
     std::string cell;
     size_t used = 0;
-    if (!std::getline(in, cell, ',')) throw CLI::ValidationError("pose", "six values x,y,z,roll,pitch,yaw expected");
+    if (!std::getline(in, cell, ',')) throw CLI::ValidationError("pose", expected);
     try {
       p[i] = std::stod(cell, &used);
     } catch (const std::exception&) {
@@ -52,11 +77,72 @@ Vector6<double> parse_pose(const std::string& text) {
     }
     if (used == 0 || used != cell.size() || !std::isfinite(p[i]))
       throw CLI::ValidationError("pose", "\"" + cell + "\" is not a number");
-    p[i] = i < 3 ? p[i] * 1e-3 : p[i] * 3.14159265358979323846 / 180.0;
+    p[i] = i < 3 ? p[i] * 1e-3 : p[i] * kPi / 180.0;
   }
   std::string extra;
-  if (std::getline(in, extra, ',')) throw CLI::ValidationError("pose", "six values x,y,z,roll,pitch,yaw expected");
+  if (std::getline(in, extra, ',')) throw CLI::ValidationError("pose", expected);
   return p;
+}
+
+/// The terminal in raw mode while a jog runs (no line buffering, no echo, Ctrl-C a key: quit), restored
+/// when it ends however it ends (quit, SIGINT or SIGTERM through the loop, an error thrown).
+class RawTerminal {
+ public:
+  bool open() {
+    if (tcgetattr(STDIN_FILENO, &saved_) != 0) return false;
+    termios raw = saved_;
+    raw.c_lflag &= ~tcflag_t(ICANON | ECHO | ISIG | IEXTEN);
+    raw.c_iflag &= ~tcflag_t(IXON | ICRNL);
+    raw.c_cc[VMIN] = 0;  // read() returns at once, with what has come
+    raw.c_cc[VTIME] = 0;
+    active_ = tcsetattr(STDIN_FILENO, TCSANOW, &raw) == 0;
+    return active_;
+  }
+  ~RawTerminal() {
+    if (active_) tcsetattr(STDIN_FILENO, TCSANOW, &saved_);
+  }
+
+ private:
+  termios saved_{};
+  bool active_ = false;
+};
+
+/// The keys typed on the terminal, read without waiting; an escape sequence (an arrow key) is skipped,
+/// Esc alone is Esc (quit).
+class TerminalKeys final : public KeySource {
+ public:
+  bool next(double, char* key) override {
+    for (;;) {
+      if (at_ >= length_) {
+        const ssize_t n = read(STDIN_FILENO, buffer_, sizeof buffer_);
+        if (n <= 0) return false;
+        length_ = size_t(n);
+        at_ = 0;
+      }
+      const char c = buffer_[at_++];
+      if (c == '\033' && at_ < length_ && (buffer_[at_] == '[' || buffer_[at_] == 'O')) {
+        ++at_;
+        while (at_ < length_ && !std::isalpha(static_cast<unsigned char>(buffer_[at_])) && buffer_[at_] != '~') ++at_;
+        if (at_ < length_) ++at_;
+        continue;
+      }
+      *key = c;
+      return true;
+    }
+  }
+  bool ended() const override { return false; }
+
+ private:
+  char buffer_[64] = {};
+  size_t length_ = 0, at_ = 0;
+};
+
+int axis_of(const std::string& name) {
+  static const char* const names[6] = {"x", "y", "z", "roll", "pitch", "yaw"};
+  for (int i = 0; i < 6; ++i) {
+    if (name == names[i]) return i;
+  }
+  throw CLI::ValidationError("limits", "\"" + name + "\" is not an axis (x, y, z, roll, pitch, yaw)");
 }
 
 }  // namespace
@@ -82,10 +168,45 @@ int main(int argc, char** argv) {
   MoveRequest request;
   move->add_option("pose", pose_text, "x,y,z,roll,pitch,yaw in mm and degrees (negative first value: after --)")
       ->required();
-  move->add_flag("--absolute", request.absolute, "a pose in the base frame (default: an offset from the actual pose)");
+  move->add_flag("--absolute", request.absolute, "a pose in the work frame, the base frame unless set (default: an offset from the actual pose)");
   move->add_option("--profile", profile, "trapezoid or scurve")->check(CLI::IsMember({"trapezoid", "scurve"}));
   move->add_option("--speed", request.speed, "fraction of the configured limits, 0.005..1")
       ->check(CLI::Range(0.005, 1.0));
+  auto* check = cli.add_subcommand("check", "would this move be accepted, and where would it fail? Nothing moves");
+  check->add_option("pose", pose_text, "x,y,z,roll,pitch,yaw in mm and degrees (negative first value: after --)")
+      ->required();
+  check->add_flag("--absolute", request.absolute, "a pose in the work frame, the base frame unless set (default: an offset from the actual pose)");
+  check->add_option("--profile", profile, "trapezoid or scurve")->check(CLI::IsMember({"trapezoid", "scurve"}));
+  check->add_option("--speed", request.speed, "fraction of the configured limits, 0.005..1")
+      ->check(CLI::Range(0.005, 1.0));
+  std::string frame_text;
+  auto* pivot = cli.add_subcommand("pivot", "show the pivot (rotations are about it), or set it (mm, platform frame)");
+  pivot->add_option("xyz", frame_text, "x,y,z in mm; none: show it");
+  auto* work = cli.add_subcommand("work", "show the work frame, or set it (mm, deg, in the base frame)");
+  work->add_option("pose", frame_text, "x,y,z,roll,pitch,yaw in mm and degrees; none: show it");
+  auto* tool = cli.add_subcommand("tool", "show the tool frame, or set it (mm, deg, in the platform frame)");
+  tool->add_option("pose", frame_text, "x,y,z,roll,pitch,yaw in mm and degrees; none: show it");
+  auto* limits = cli.add_subcommand("limits", "show the six axes' soft limits, or set one axis's (mm or deg)");
+  std::vector<std::string> limit_args;
+  limits->add_option("args", limit_args, "AXIS LOWER UPPER: x|y|z|roll|pitch|yaw, mm or deg; none: show all six")
+;
+  cli.add_subcommand("legs", "the six leg lengths, mm");
+  cli.add_subcommand("drives", "the six drives' CiA 402 states");
+  auto* jog = cli.add_subcommand("jog", "jog with the keyboard on a terminal (the keys: jog --help)");
+  jog->footer(
+      "Keys (first minus, second plus):  x a/d   y s/w   z f/r   roll j/l   pitch k/i   yaw u/o\n"
+      "A key held down (the terminal repeats it) jogs its axis; 0.6 s without a repeat stops that axis.\n"
+      "space stop all   1-9 speed 0.1-0.9, 0 speed 1   t toggle work/tool (stops first)   q or Esc quit\n"
+      "--script FILE: lines `T KEY` (seconds from the start; a key, space or quit); it ends at quit, or at\n"
+      "its end once nothing jogs.");
+  JogOptions jog_options;
+  std::string jog_frame = "work", script_path;
+  jog->add_option("--frame", jog_frame, "work or tool: the axes the keys jog along")
+      ->check(CLI::IsMember({"work", "tool"}));
+  jog->add_option("--speed", jog_options.speed, "fraction of the planning velocity limit, 0.05..1 (default 0.2)")
+      ->check(CLI::Range(0.05, 1.0));
+  jog->add_option("--script", script_path, "key events from a file instead of the terminal: lines `T KEY` (s, a key, "
+                                           "space or quit)");
   auto* stream = cli.add_subcommand("stream", "stream timed set-points from a CSV file (t,x,y,z,roll,pitch,yaw)");
   std::string stream_path;
   stream->add_option("file", stream_path, "CSV: s, mm, deg")->required();
@@ -99,15 +220,38 @@ int main(int argc, char** argv) {
   // Anything thrown (a malformed pose, a broken CSV file) is exit 2 (kUsage) with its message.
   return run_tool(cli, argc, argv, [&] {
     std::vector<StreamPoint> points;
+    std::vector<JogKey> script;
+    Vector6<double> frame_value = Vector6<double>::Zero();
+    int limit_axis = -1;
+    double limit_lower = 0, limit_upper = 0;
     static RecordFile csv;
     {
-      if (move->parsed()) {
+      if (move->parsed() || check->parsed()) {
         request.pose = parse_pose(pose_text);
         request.profile = profile == "scurve" ? protocol::MotionProfile::SCurve : protocol::MotionProfile::Trapezoid;
       }
       if (stream->parsed()) {  // a regular file of at most 256 MiB: a pipe or /dev/zero would never end
         std::istringstream in(read_input_file(stream_path, size_t(256) << 20, "a CSV file of set-points"));
         points = read_stream_csv(in, stream_path);
+      }
+      if (!frame_text.empty()) frame_value = parse_pose(frame_text, pivot->parsed() ? 3 : 6);
+      if (limits->parsed() && !limit_args.empty()) {
+        if (limit_args.size() != 3)
+          throw CLI::ValidationError("limits", "AXIS LOWER UPPER expected (or nothing, to show them)");
+        limit_axis = axis_of(limit_args[0]);
+        const double scale = limit_axis < 3 ? 1e-3 : kPi / 180.0;
+        limit_lower = parse_number(limit_args[1], "limits") * scale;
+        limit_upper = parse_number(limit_args[2], "limits") * scale;
+      }
+      if (jog->parsed()) {
+        jog_options.frame = jog_frame == "tool" ? protocol::JogFrame::Tool : protocol::JogFrame::Work;
+        if (!script_path.empty()) {
+          std::istringstream in(read_input_file(script_path, size_t(16) << 20, "a jog script"));
+          script = read_jog_script(in, script_path);
+        } else if (isatty(STDIN_FILENO) == 0) {
+          std::cerr << "sixdof-ctl: jog needs a terminal (or --script FILE)\n";
+          return exit_code::kUsage;
+        }
       }
     }
     if (record->parsed() && !csv.file.open(record_path.c_str())) {
@@ -154,6 +298,29 @@ int main(int argc, char** argv) {
     if (name == "reset") return c.reset();
     if (name == "estop") return c.estop();
     if (name == "move") return c.move(request);
+    if (name == "check") return c.check(request);
+    if (name == "pivot" || name == "work" || name == "tool") {
+      const protocol::FrameId id = name == "pivot" ? protocol::FrameId::Pivot
+                                   : name == "work" ? protocol::FrameId::Work
+                                                    : protocol::FrameId::Tool;
+      return c.frame(id, frame_text.empty() ? nullptr : &frame_value);
+    }
+    if (name == "limits") return c.limits(limit_axis, limit_lower, limit_upper);
+    if (name == "legs") return c.legs();
+    if (name == "drives") return c.drives();
+    if (name == "jog") {
+      if (!script_path.empty()) {
+        ScriptKeys keys(script);
+        return c.jog(jog_options, keys);
+      }
+      RawTerminal raw;  // restored when this scope ends, however it ends
+      if (!raw.open()) {
+        std::cerr << "sixdof-ctl: jog: the terminal cannot be put in raw mode: " << std::strerror(errno) << "\n";
+        return exit_code::kUsage;
+      }
+      TerminalKeys keys;
+      return c.jog(jog_options, keys);
+    }
     if (name == "stream") return c.stream(points);
     if (name == "watch") return c.watch(nullptr, duration);
     if (name == "record") return c.watch(&csv, duration);
