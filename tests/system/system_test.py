@@ -355,6 +355,69 @@ def case_flood(rig):
     check(s["late_periods"] <= s["app_overruns"], "late periods the overrun counter does not admit")
 
 
+def status_pose(out):
+    """The six numbers of `sixdof-ctl status`'s pose line (mm, deg)."""
+    m = re.search(r"pose x (\S+) y (\S+) z (\S+) roll (\S+) pitch (\S+) yaw (\S+)", out)
+    check(m is not None, f"no pose in: {out}")
+    return [float(v) for v in m.groups()]
+
+
+def case_operator(rig):
+    """Operating like an industrial hexapod through sixdof-ctl (issue 14): the pivot set and shown, a
+    rotation about it (the operator position stays, the legs move), soft limits and the reachability
+    query, a scripted jog, the leg lengths and drive states. (Re-targeting: tests/integration/
+    test_operator.cpp and tests/unit/test_ctl_operator.cpp; its case here comes with issue 14's rest.)"""
+    rig.start()
+    rc, out, err = rig.ctl("pivot", "0,0,100")
+    check(rc == 0 and "z 100.000" in out, f"pivot set: exit {rc}: {out} {err}")
+    rc, out, err = rig.ctl("pivot")
+    check(rc == 0 and "pivot x 0.000 y 0.000 z 100.000" in out, f"pivot shown: {out} {err}")
+    rc, out, err = rig.ctl("legs")
+    check(rc == 0, f"legs exit {rc}: {err}")
+    legs_before = [float(v) for v in re.findall(r"\d (\d+\.\d+)", out)]
+    check(len(legs_before) == 6 and all(300 < v < 1000 for v in legs_before), f"legs: {out}")
+    rc, out, err = rig.ctl("status")
+    before = status_pose(out)
+    rc, out, err = rig.ctl("move", "0,0,0,3,-2,4")  # about the pivot
+    print(out.strip())
+    check(rc == 0 and "result " in out, f"rotation about the pivot: exit {rc}: {out} {err}")
+    rc, out, err = rig.ctl("status")
+    after = status_pose(out)
+    # As in case_move: in a VM a late TPDO can end a move by its settling time, a little short.
+    linear, angular = (1.0, 0.2) if IN_VM else (0.05, 0.01)
+    check(all(abs(after[i] - before[i]) < linear for i in range(3)), f"the operator position moved: {before} -> {after}")
+    check(abs(after[3] - before[3] - 3) < angular and abs(after[4] - before[4] + 2) < angular and
+          abs(after[5] - before[5] - 4) < angular, f"rotation {before} -> {after}")
+    rc, out, err = rig.ctl("legs")
+    legs_after = [float(v) for v in re.findall(r"\d (\d+\.\d+)", out)]
+    check(max(abs(a - b) for a, b in zip(legs_after, legs_before)) > 1.0, f"the legs did not move: {out}")
+    # Soft limits: x within ±5 mm of where the platform is; a move 10 mm out is unreachable, 2 mm is not.
+    x = after[0]
+    rc, out, err = rig.ctl("limits", "x", f"{x - 5:.3f}", f"{x + 5:.3f}")
+    check(rc == 0, f"limits set: exit {rc}: {out} {err}")
+    rc, out, err = rig.ctl("check", "10,0,0,0,0,0")
+    print(out.strip())
+    check(rc == 1 and "SoftLimit x" in out, f"check beyond the soft limit: exit {rc}: {out} {err}")
+    rc, out, err = rig.ctl("check", "2,0,0,0,0,0")
+    check(rc == 0 and "reachable" in out, f"check inside: exit {rc}: {out} {err}")
+    rc, out, err = rig.ctl("limits", "x", f"{x - 90:.3f}", f"{x + 90:.3f}")
+    check(rc == 0, f"limits widened: exit {rc}: {out} {err}")
+    # A scripted jog: +x for one second, then quit.
+    rc, out, err = rig.ctl("status")
+    before = status_pose(out)
+    script = os.path.join(rig.work, "jog.txt")
+    with open(script, "w") as f:
+        f.write("".join(f"{0.05 * k:.2f} d\n" for k in range(20)) + "1.80 quit\n")
+    rc, out, err = rig.ctl("jog", "--script", script, "--speed", "0.2")
+    check(rc == 0, f"jog exit {rc}: {out} {err}")
+    rc, out, err = rig.ctl("status")
+    after = status_pose(out)
+    check(after[0] - before[0] > 10 and abs(after[1] - before[1]) < 0.5, f"jog +x: {before} -> {after}")
+    rc, out, err = rig.ctl("drives")
+    check(rc == 0 and out.count("OperationEnabled") == 6, f"drives: {out} {err}")
+    rig.stop()
+
+
 CASES = {name[5:]: fn for name, fn in globals().items() if name.startswith("case_")}
 
 
