@@ -301,6 +301,16 @@ bool in_table(const SignalDef& s, int32_t raw) {
   return false;
 }
 
+/// The raw value of a real signal: finite, rounded half away from zero, within the raw range; false when
+/// it is out of range. The Packer and the pose-pair encoder share it.
+bool raw_of(const SignalDef& s, float phys, int32_t* raw) {
+  if (!std::isfinite(phys)) return false;
+  const float steps = (phys - s.offset_f) / s.factor_f;
+  if (!(steps > -1.0e9f && steps < 1.0e9f)) return false;
+  *raw = sixdof::round_to_int(steps);  // |steps| < 1e9: checked above
+  return *raw >= s.raw_min && *raw <= s.raw_max;
+}
+
 /// Writes the signals of one message in table order; the first error sticks.
 class Packer {
  public:
@@ -309,12 +319,9 @@ class Packer {
   void real(float phys) {
     const SignalDef* s = next();
     if (s == nullptr) return;
-    if (!std::isfinite(phys)) return fail(Result::OutOfRange);
-    const float steps = (phys - s->offset_f) / s->factor_f;
-    if (!(steps > -1.0e9f && steps < 1.0e9f)) return fail(Result::OutOfRange);
-    const int32_t raw = sixdof::round_to_int(steps);  // |steps| < 1e9: checked above
-    if (raw < s->raw_min || raw > s->raw_max) return fail(Result::OutOfRange);
-    put(*s, static_cast<int32_t>(raw));
+    int32_t raw = 0;
+    if (!raw_of(*s, phys, &raw)) return fail(Result::OutOfRange);
+    put(*s, raw);
   }
 
   void integer(int32_t raw) {
@@ -479,16 +486,6 @@ Result decode_pose(MessageKind kind, const CanFrame& f, M* out) {
 }
 
 /// The telemetry poses: two axes and the cycle, {a, b, cycle} aggregates.
-/// The raw value of a real signal: the Packer's rule (finite, rounded half away from zero, within the raw
-/// range), false when it is out of range.
-bool raw_of(const SignalDef& s, float phys, int32_t* raw) {
-  if (!std::isfinite(phys)) return false;
-  const float steps = (phys - s.offset_f) / s.factor_f;
-  if (!(steps > -1.0e9f && steps < 1.0e9f)) return false;
-  *raw = sixdof::round_to_int(steps);
-  return *raw >= s.raw_min && *raw <= s.raw_max;
-}
-
 /// The six telemetry pose frames go out every telemetry period: a direct encoding of their fixed layout
 /// (two real signals, then the 8-bit cycle, as kPoseXY/kPoseZRoll/kPosePitchYaw say: checked below), not
 /// the Packer's signal-by-signal walk — a third of the telemetry's share of the Cortex-M4 cycle.

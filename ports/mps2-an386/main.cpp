@@ -10,41 +10,23 @@
 
 #include "firmware/default_image.hpp"
 #include "ports/mps2-an386/semihosting.hpp"
+#include "ports/mps2-an386/systick.hpp"
 #include "ports/sim/board_scenario.hpp"
 
 namespace {
-
-// SysTick (ARMv7-M System Control Space): a 24-bit down-counter on the processor clock.
-struct SysTick {
-  // cppcheck-suppress unusedStructMember ; calib is part of the register block's layout
-  volatile uint32_t ctrl, load, val, calib;
-};
-SysTick& systick() { return *reinterpret_cast<SysTick*>(0xE000E010u); }
-
-/// SysTick as a 32-bit up-count: read often enough (every cycle, far more often than the 0.67 s of
-/// virtual time it takes to wrap) to extend its 24 bits.
-uint32_t ticks() {
-  static uint32_t last = 0, high = 0;
-  const uint32_t now = (0xFFFFFFu - systick().val) & 0xFFFFFFu;
-  if (now < last) high += 0x1000000u;
-  last = now;
-  return high + now;
-}
 
 sixdof::sim::SimBoard board(sixdof::default_image());  // static storage: constructed before main()
 
 }  // namespace
 
 int main() {
-  systick().load = 0xFFFFFFu;
-  systick().val = 0;
-  systick().ctrl = 0x5u;  // enable, processor clock, no interrupt
+  sixdof::mps2::start_ticks();
   sixdof::sim::ScenarioHooks hooks;
   hooks.print = [](const char* line) {
     sixdof::mps2::write(line);
     sixdof::mps2::write("\n");
   };
-  hooks.counter = ticks;
+  hooks.counter = sixdof::mps2::ticks;
   hooks.per_count = 40;
   sixdof::mps2::exit(sixdof::sim::run_board_scenario(board, hooks));
 }

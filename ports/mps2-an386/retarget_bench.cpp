@@ -15,24 +15,12 @@
 #include "platform/retarget_profile.hpp"
 #include "platform/trajectory.hpp"
 #include "ports/mps2-an386/semihosting.hpp"
+#include "ports/mps2-an386/systick.hpp"
 
 namespace {
 
 using namespace sixdof;
 
-struct SysTick {
-  // cppcheck-suppress unusedStructMember ; calib is part of the register block's layout
-  volatile uint32_t ctrl, load, val, calib;
-};
-SysTick& systick() { return *reinterpret_cast<SysTick*>(0xE000E010u); }
-
-uint32_t ticks() {
-  static uint32_t last = 0, high = 0;
-  const uint32_t now = (0xFFFFFFu - systick().val) & 0xFFFFFFu;
-  if (now < last) high += 0x1000000u;
-  last = now;
-  return high + now;
-}
 
 struct Rng {
   uint32_t s;
@@ -75,9 +63,7 @@ void print_u(const char* label, uint32_t v) {
 }  // namespace
 
 int main() {
-  systick().load = 0xFFFFFFu;
-  systick().val = 0;
-  systick().ctrl = 0x5u;
+  sixdof::mps2::start_ticks();
   for (int i = 0; i < kAxes; ++i)
     g_limits[unsigned(i)] = AxisLimits<float>{0.8f * kV[i], 0.25f * kA[i], 0.25f * kJ[i]};
   Rng r{0x12345u};
@@ -99,10 +85,10 @@ int main() {
   int failures = 0;
   int err = 0;
   for (int k = 0; k < kUpdates; ++k) {
-    const uint32_t t0 = ticks();
+    const uint32_t t0 = mps2::ticks();
     for (int rep = 0; rep < kRepeat; ++rep)
       if (plan_retarget(g_state[k], g_target[k], g_limits, g_out, &err) != PlanError::None) ++failures;
-    const uint32_t per = (ticks() - t0) * kPerTick / kRepeat;
+    const uint32_t per = (mps2::ticks() - t0) * kPerTick / kRepeat;
     total += per;
     if (per > worst) worst = per;
   }
