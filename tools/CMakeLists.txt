@@ -49,7 +49,8 @@ target_link_libraries(sixdof_firmware_rig PUBLIC sixdof_sim_board)
 target_include_directories(sixdof_firmware_rig PUBLIC ${PROJECT_SOURCE_DIR})
 sixdof_warnings(sixdof_firmware_rig)
 
-add_executable(sixdof-demo demo/main.cpp demo/paper_demo.cpp demo/firmware_demo.cpp demo/kinematics_demo.cpp)
+add_executable(sixdof-demo demo/main.cpp demo/paper_demo.cpp demo/firmware_demo.cpp demo/operator_demo.cpp
+               demo/kinematics_demo.cpp)
 target_link_libraries(sixdof-demo PRIVATE sixdof_gaingen sixdof_firmware_rig CLI11::CLI11)
 target_compile_definitions(sixdof-demo PRIVATE SIXDOF_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 sixdof_warnings(sixdof-demo)

@@ -34,4 +34,7 @@ int run_paper_demo(const PaperDemoOptions& options);
 /// The closed loop through the firmware App on simulated drives, and the fault table; writes into out.
 int run_firmware_demo(const std::string& out);
 
+/// A rotation about a pivot and a move re-targeted in motion, on the firmware App; writes into out.
+int run_operator_demo(const std::string& out);
+
 }  // namespace sixdof

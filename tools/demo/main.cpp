@@ -1,6 +1,7 @@
 // sixdof-demo: the main job of `tools/sixdof demo`.
 //   sixdof-demo [--out DIR ...]        the paper's experiment (Table 1, MPC vs PI), then the
-//                                      closed loop through the firmware App and the fault table
+//                                      closed loop through the firmware App and the fault table,
+//                                      then a rotation about a pivot and a move re-targeted in motion
 //   sixdof-demo kinematics [...]       the kinematics and trajectory walk-through
 #include <cstdio>
 
@@ -18,6 +19,8 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("kinematics")) return sixdof::run_kinematics_demo(kinematics);
     const int paper_result = sixdof::run_paper_demo(paper);
     const int firmware_result = sixdof::run_firmware_demo(paper.out);
-    return paper_result != 0 ? paper_result : firmware_result;
+    const int operator_result = sixdof::run_operator_demo(paper.out);
+    if (paper_result != 0) return paper_result;
+    return firmware_result != 0 ? firmware_result : operator_result;
   });
 }
