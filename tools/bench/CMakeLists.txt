@@ -24,5 +24,5 @@ sixdof_warnings(sixdof-bench-bare-loop)
 
 # The state-to-rest re-target planner (platform/retarget_profile.hpp): ns per six-axis update, float and double.
 add_executable(sixdof-bench-retarget retarget_bench.cpp)
-target_link_libraries(sixdof-bench-retarget PRIVATE sixdof_platform)
+target_link_libraries(sixdof-bench-retarget PRIVATE sixdof_platform CLI11::CLI11 nlohmann_json::nlohmann_json)
 sixdof_warnings(sixdof-bench-retarget)

@@ -3,7 +3,8 @@
 
 usage: bench_report.py [--dir build/bench] [--wall SECONDS]
 Reads what the parts left in DIR: kin.log (sixdof-kin bench's table), mpc.json, cycle.json, ade.json,
-m4.json (the --json of sixdof-bench-mpc, sixdof-bench-cycle, sixdof-bench-ade, compare_scenario.py),
+m4.json, retarget.json (the --json of sixdof-bench-mpc, sixdof-bench-cycle, sixdof-bench-ade,
+compare_scenario.py, sixdof-bench-retarget), retarget.log (the Cortex-M4 re-target bench's lines),
 host/bench.json (host_bench.py) and each part's PART.log (why a part is missing). Every figure sits
 beside its DESIGN §8 target and its anchor, marked met or not met; a part that did not run says why.
 """
@@ -22,6 +23,7 @@ STAGES = (("fk", "estimate_pose: FK warm start"), ("jacobian", "pose_rates: Jaco
           ("legs", "leg_velocities"), ("master", "DriveMaster"), ("encode", "Telemetry::publish"),
           ("decode", "CommandSession::receive (1 heartbeat)"), ("bus", "simulated CAN (the port's)"))
 SOLVED = 1e-8  # losses below it count as 0 (the CEC convention, as ade_compare.cpp)
+RUCKIG_NS = 6700  # Ruckig's published figure: about 6.7 µs per 6-DOF update on a desktop CPU (issue 14's anchor)
 
 
 def first_line(argv):
@@ -110,6 +112,8 @@ class Report:
 
 
 def verdict(met):
+    if met == "compared":  # no target of its own: a figure set beside its anchor
+        return "no target; beside the anchor"
     return "not measured" if met is None else "met" if met else "**not met**"
 
 
@@ -262,6 +266,67 @@ def m4_part(r, m4, d):
               lines)
 
 
+def parse_retarget_m4(path):
+    """The Cortex-M4 re-target bench's semihosting lines (ports/mps2-an386/retarget_bench.cpp) in the part's log."""
+    try:
+        with open(path) as f:
+            text = f.read()
+    except OSError:
+        return None
+    if "Cortex-M4 instructions per six-axis update" not in text:
+        return None
+    figures = {k: int(v) for k, v in re.findall(r"^(updates|mean|max|failures) (\d+)$", text, re.M)}
+    return figures if {"updates", "mean", "max", "failures"} <= figures.keys() else None
+
+
+def retarget_part(r, host, m4, d):
+    if not host and not m4:
+        r.target("Re-target planning, one six-axis update", f"not measured: {why_missing(d, 'retarget')}", "",
+                 f"Ruckig about {RUCKIG_NS / 1e3:.1f} µs", None, "time")
+        return
+    r.figures["retarget"] = {"host": host, "m4": m4, "ruckig_ns": RUCKIG_NS}
+    parts = []
+    if host:
+        f = host["float"]
+        parts.append(f"host float median {f['median_ns']:,.0f} ns (p99 {f['p99_ns']:,.0f}; double median "
+                     f"{host['double']['median_ns']:,.0f})")
+    else:
+        parts.append("host: not measured")
+    if m4:
+        parts.append(f"Cortex-M4 {m4['mean']:,} instructions mean, {m4['max']:,} max")
+    else:
+        parts.append("Cortex-M4: not measured")
+    failures = (host["float"]["failures"] + host["double"]["failures"] if host else 0) + (m4["failures"] if m4 else 0)
+    if failures:
+        parts.append(f"**{failures} updates failed**")
+    r.target("Re-target planning, one six-axis update (plan_retarget, firmware limits)", "; ".join(parts),
+             "none in DESIGN §8 (issue 14: beside the anchor)",
+             f"Ruckig: about {RUCKIG_NS / 1e3:.1f} µs per 6-DOF update on a desktop CPU (published)",
+             "compared" if not failures else False, "time")
+    lines = ["One update: six axes from a mid-move state (position, velocity, acceleration of a rest-to-rest S-curve "
+             "between random workspace poses) to a new random target, at the firmware's planning limits, each axis's "
+             "profile and the synchronised duration (tools/bench/retarget_bench.cpp, 20,000 seeded cases; "
+             "ports/mps2-an386/retarget_bench.cpp, 64 seeded cases, 10 repeats each). Ruckig's figure is its "
+             "authors', on their machine, not measured here.", "",
+             "| planner | scalar | median ns (time) | p99 ns (time) | Cortex-M4 instructions mean / max (count) |",
+             "|---|---|---|---|---|"]
+    for scalar in ("float", "double"):
+        h = host[scalar] if host else None
+        m = f"{m4['mean']:,} / {m4['max']:,}" if m4 and scalar == "float" else "—"
+        lines.append(f"| sixdof plan_retarget | {scalar} | {n0(h['median_ns'] if h else None)} | "
+                     f"{n0(h['p99_ns'] if h else None)} | {m} |")
+    lines += [f"| Ruckig (published) | double | about {RUCKIG_NS:,} | — | — |", "",
+              "What each does that the other does not: Ruckig is time-optimal for general state-to-state motion, "
+              "reaches a target velocity and acceleration, and brings states beyond the limits back; sixdof's "
+              "planner always ends at rest, is the shortest within its own profile family (not proven "
+              "time-optimal; the tests check it is never slower than braking and then moving), refuses states beyond "
+              "the new limits, and runs in float without a heap inside the firmware's cycle on the Cortex-M4, where "
+              "the figure above is its cost per re-target ("
+              + (f"about {m4['mean'] / 168:.0f} µs at 168 MHz and one instruction per clock, within the 4 ms period"
+                 if m4 else "not measured") + "; once per MoveExecute, not per cycle)."]
+    r.section("Re-target planner (`tools/sixdof bench retarget`: sixdof-bench-retarget, QEMU mps2-an386)", lines)
+
+
 def ade_part(r, ade, d):
     if not ade:
         r.target("ADE vs pagmo2", f"not measured: {why_missing(d, 'ade')}", "", "pagmo2 sade, de1220", None, "count")
@@ -407,6 +472,7 @@ def main():
     mpc_part(r, load_json(os.path.join(d, "mpc.json")), d)
     kin_part(r, parse_kin(os.path.join(d, "kin.log")), cycle, d)
     ade_part(r, load_json(os.path.join(d, "ade.json")), d)
+    retarget_part(r, load_json(os.path.join(d, "retarget.json")), parse_retarget_m4(os.path.join(d, "retarget.log")), d)
     host_part(r, load_json(os.path.join(d, "host", "bench.json")), cycle, d)
     cycle_part(r, cycle, d)
     not_benchmarks(r)

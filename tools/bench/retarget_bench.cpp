@@ -3,16 +3,19 @@
 // firmware/motion.hpp's fractions: velocity 0.8, acceleration and jerk 0.25), mid-move states
 // sampled from real rest-to-rest S-curve moves (Trajectory) between random poses of the default
 // workspace, new random targets. Seeded; batches timed with std::chrono::steady_clock.
-// Run: sixdof-bench-retarget [updates]   (default 20000)
+// Run: sixdof-bench-retarget [--updates N] [--json FILE]   (tools/sixdof bench retarget)
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdio>
-#include <cstdlib>
+#include <string>
+#include <nlohmann/json.hpp>
 #include <vector>
 
 #include "platform/retarget_profile.hpp"
 #include "platform/trajectory.hpp"
+#include "tools/bench/figures_json.hpp"
 
 namespace {
 
@@ -66,7 +69,7 @@ std::vector<Case<S>> make_cases(int n, std::array<AxisLimits<S>, kAxes>& lim) {
 }
 
 template <class S>
-void run(const char* name, int n) {
+nlohmann::json run(const char* name, int n) {
   std::array<AxisLimits<S>, kAxes> lim{};
   const std::vector<Case<S>> cases = make_cases<S>(n, lim);
   constexpr int kBatch = 16;  // updates per timed batch (one clock read per batch)
@@ -96,14 +99,28 @@ void run(const char* name, int n) {
   std::printf("%-6s  updates %zu  per 6-axis update: median %.0f ns  p99 %.0f ns  mean %.0f ns  (mean per axis %.0f ns)"
               "  failures %d  [batches of %d; checksum %.3f]\n",
               name, cases.size(), median, p99, mean, mean / kAxes, failures / 2, kBatch, sink);
+  return {{"updates", cases.size()}, {"median_ns", median}, {"p99_ns", p99}, {"mean_ns", mean},
+          {"failures", failures / 2}};
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  const int n = argc > 1 ? std::max(kAxes * 16, std::atoi(argv[1])) : 20000;
+  CLI::App cli{"sixdof-bench-retarget: planning time of one six-axis re-target update", "sixdof-bench-retarget"};
+  int n = 20000;
+  std::string json_path;
+  cli.add_option("--updates", n, "mid-move states, each re-targeted once per pass")->check(CLI::Range(96, 10000000));
+  cli.add_option("--json", json_path, "also write the figures to FILE (tools/bench/bench_report.py)");
+  CLI11_PARSE(cli, argc, argv);
   std::printf("plan_retarget: one six-axis re-target update from a mid-move state (firmware planning limits)\n");
-  run<float>("float", n);
-  run<double>("double", n);
-  return 0;
+  nlohmann::json figures;
+  figures["float"] = run<float>("float", n);
+  figures["double"] = run<double>("double", n);
+  try {
+    sixdof::bench::write_figures(json_path, figures);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sixdof-bench-retarget: %s\n", e.what());
+    return 1;
+  }
+  return figures["float"]["failures"] == 0 && figures["double"]["failures"] == 0 ? 0 : 1;
 }
