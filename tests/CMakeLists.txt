@@ -192,7 +192,7 @@ add_subdirectory(static)
 # the bus, so they run one at a time; tools/sixdof test runs the label once inside
 # tests/system/with_vcan.sh (one boot of a VM where the kernel has no vcan). Without vcan0 a case exits
 # 77: skipped.
-foreach(case boot move estop drivesim_killed link_down sigterm killed malformed flood operator)
+foreach(case boot move estop drivesim_killed link_down sigterm killed malformed flood operator retarget)
   add_test(NAME system_${case}
     COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/system/system_test.py
       --tools $<TARGET_FILE_DIR:sixdof-host> --case ${case})

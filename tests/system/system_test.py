@@ -365,8 +365,7 @@ def status_pose(out):
 def case_operator(rig):
     """Operating like an industrial hexapod through sixdof-ctl (issue 14): the pivot set and shown, a
     rotation about it (the operator position stays, the legs move), soft limits and the reachability
-    query, a scripted jog, the leg lengths and drive states. (Re-targeting: tests/integration/
-    test_operator.cpp and tests/unit/test_ctl_operator.cpp; its case here comes with issue 14's rest.)"""
+    query, a scripted jog, the leg lengths and drive states (re-targeting: case_retarget)."""
     rig.start()
     rc, out, err = rig.ctl("pivot", "0,0,100")
     check(rc == 0 and "z 100.000" in out, f"pivot set: exit {rc}: {out} {err}")
@@ -415,6 +414,42 @@ def case_operator(rig):
     check(after[0] - before[0] > 10 and abs(after[1] - before[1]) < 0.5, f"jog +x: {before} -> {after}")
     rc, out, err = rig.ctl("drives")
     check(rc == 0 and out.count("OperationEnabled") == 6, f"drives: {out} {err}")
+    rig.stop()
+
+
+def case_retarget(rig):
+    """Re-targeting in motion through two sixdof-ctl: one moves 80 mm along x, a second, started while it
+    runs, sends a new absolute target; the platform goes there without stopping first, the second exits
+    0 in position and the first exits 0 saying which move took it over."""
+    rig.start()
+    rc, out, err = rig.ctl("status")
+    check(rc == 0, f"status exit {rc}: {err}")
+    start = status_pose(out)
+    target = [start[0] + 10, start[1] + 30, start[2] + 10, start[3], start[4], start[5] + 2]
+    frames_before = len(rig.frames())
+    mover = moving(rig, "0.3")
+    rc, out, err = rig.ctl("move", "--absolute", ",".join(f"{v:.3f}" for v in target), "--speed", "0.3")
+    print(out.strip())
+    check(rc == 0 and "result " in out, f"the re-targeting move: exit {rc}: {out} {err}")
+    try:
+        first_rc = mover.wait(timeout=15)
+    except subprocess.TimeoutExpired:
+        mover.kill()
+        raise Failure("the re-targeted sixdof-ctl did not exit")
+    first_out = mover.stdout.read() if mover.stdout else ""
+    print(first_out.strip())
+    check(first_rc == 0 and "re-targeted by move" in first_out, f"the first move: exit {first_rc}: {first_out}")
+    rc, out, err = rig.ctl("status")
+    reached = status_pose(out)
+    linear, angular = (1.0, 0.2) if IN_VM else (0.05, 0.01)
+    check(all(abs(reached[i] - target[i]) < (linear if i < 3 else angular) for i in range(6)),
+          f"not at the new target: {reached} (target {target})")
+    # No stop in between: no Status says Armed (4, at rest) between the first and the last that says Moving (5).
+    states = [status_state(x) for x in rig.frames()[frames_before:]]
+    states = [s for s in states if s is not None]
+    moving_at = [k for k, s in enumerate(states) if s == 5]
+    check(moving_at and 4 not in states[moving_at[0]:moving_at[-1]], "the platform stopped between the moves")
+    print(f"{len(moving_at)} Status frames said Moving, none Armed (at rest) between them")
     rig.stop()
 
 

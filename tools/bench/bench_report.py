@@ -365,8 +365,13 @@ def ade_part(r, ade, d):
 def host_part(r, host, cycle, d):
     bus = cycle["bus_load"] if cycle else None
     measured = []
+    sim = []  # the App's meter on the sim board, the last second of each phase of sixdof-bench-cycle
     if bus:
-        measured.append(f"sim board (the App's meter) {100 * bus['measured']:.1f} %")
+        m = bus["measured"]
+        sim = [m["mpc"], m["pi"], m["stream"]]
+        measured.append(f"sim board (the App's meter) MPC moves {100 * m['mpc']:.1f} %, PI moves {100 * m['pi']:.1f} %, "
+                        f"a stream at the full rate {100 * m['stream']:.1f} % (the supervisor's set-points add two "
+                        "frames a period)")
     h250 = host["rates"].get("250") if host else None
     vcan = []  # the vcan0 figures that count: the log's only where candump kept up
     if h250:
@@ -383,7 +388,7 @@ def host_part(r, host, cycle, d):
              (f"computed {100 * bus['computed']:.1f} % (ts {bus['ts_s'] * 1e3:g} ms)" if bus else "computed: not "
               "measured (cycle)") + "; measured: " + ("; ".join(measured) or "none"),
              "< 50 %", f"the configuration's limit {100 * bus['limit']:.0f} %; DESIGN §6: about 40 %" if bus else "",
-             None if not bus else bus["computed"] < 0.5 and all(x < 0.5 for x in [bus["measured"]] + vcan),
+             None if not bus else bus["computed"] < 0.5 and all(x < 0.5 for x in sim + vcan),
              "count")
     if not host:
         why = why_missing(d, "host")

@@ -206,6 +206,7 @@ class Scenario final : private sim::SimBoard::Listener {
   const std::vector<Trajectory<float>>& trajectories() const { return trajectories_; }
   const App& app() const { return board_->app(); }
   int moves_made(Phase p) const { return moves_made_[int(p)]; }
+  float bus_load(Phase p) const { return bus_load_[int(p)]; }
   uint64_t simulated_us() const { return board_->now(); }
   uint64_t cycles_run() const { return cycles_run_; }
 
@@ -320,6 +321,8 @@ class Scenario final : private sim::SimBoard::Listener {
   }
   void end_phase() {
     phase_active_ = false;
+    // The App's meter: the load of the last whole second (CycleStats' window), which lies in this phase.
+    bus_load_[int(phase_)] = app().stats().bus_load;
     if (callgrind_ && options_.selected("cycle"))
       callgrind_dump(format("cycle/%s n=%d t=%d", key(phase_), measured_, measured_));
   }
@@ -380,6 +383,7 @@ class Scenario final : private sim::SimBoard::Listener {
 
   Options options_;
   bool callgrind_;
+  float bus_load_[3] = {};  ///< the App's measured bus load at the end of each phase (Phase order)
   AppImage image_ = default_image();
   std::unique_ptr<sim::SimBoard> board_ = std::make_unique<sim::SimBoard>(image_);
   uint64_t motion_start_us_ = 0, cycles_run_ = 0;
@@ -961,8 +965,10 @@ int run_main(const Options& o) {
   std::printf("  run: %.1f s simulated in %llu cycles, %d MPC moves, %d PI moves; App stats: %u cycles, %u FK cold\n",
               double(s.simulated_us()) * 1e-6, static_cast<unsigned long long>(s.cycles_run()),
               s.moves_made(Phase::Mpc), s.moves_made(Phase::Pi), st.cycles, st.fk_cold_starts);
-  std::printf("  starts, %u rejected commands, %u telemetry errors, bus load %.1f %%.\n", st.rejected,
-              st.telemetry_errors, 100.0 * double(st.bus_load));
+  std::printf("  starts, %u rejected commands, %u telemetry errors; measured bus load (the last second of each\n"
+              "  phase) MPC moves %.1f %%, PI moves %.1f %%, stream %.1f %% (its set-points: two frames a period).\n",
+              st.rejected, st.telemetry_errors, 100.0 * double(s.bus_load(Phase::Mpc)),
+              100.0 * double(s.bus_load(Phase::Pi)), 100.0 * double(s.bus_load(Phase::Stream)));
   std::printf("  stages vs run (cycles that differ, should all be 0): FK %d, pose rates %d (max |d| %.1e),\n", x.fk,
               x.jacobian, double(x.pose_rate_error));
   std::printf("  reference %d, MPC %d, leg velocities %d; replayed DriveMaster still operational: %s.\n\n", x.reference,
@@ -978,7 +984,9 @@ int run_main(const Options& o) {
     ins = run_under_callgrind(args);
   }
   nlohmann::json figures;
-  figures["bus_load"] = {{"measured", st.bus_load},
+  figures["bus_load"] = {{"measured", {{"mpc", s.bus_load(Phase::Mpc)},
+                                        {"pi", s.bus_load(Phase::Pi)},
+                                        {"stream", s.bus_load(Phase::Stream)}}},
                          {"computed", bus_load(s.image().config)},
                          {"limit", s.image().config.bus_load_limit},
                          {"ts_s", s.image().config.ts}};
