@@ -62,9 +62,11 @@
 // Validation, with slack = 64 epsilon (relative):
 //   - p0, v0, a0, pT, total_time not finite -> NonFiniteInput;
 //   - V, A or J not finite and > 0 -> InvalidLimits;
-//   - |v0| > V (1 + slack), |a0| > A (1 + slack), or |v_stop| > V (1 + slack) (a state
-//     from which any jerk-limited motion must exceed V: a0 pushes the velocity past V
-//     before it can be zeroed), or pT - p0 overflows, or a non-finite plan -> OutOfRange;
+//   - |v0| > V (1 + slack), |a0| > A (1 + slack), or pT - p0 overflows, or a non-finite
+//     plan -> OutOfRange;
+//   - |v_stop| > V (a state from which any jerk-limited motion must pass V: a0 pushes the
+//     velocity past V before it can be zeroed, as a trapezoid's reference just before its
+//     cruise) is planned with V raised to |v_stop| for that axis, at most A^2/(2J) above V;
 //   - total_time below the minimum time -> DurationTooShort; also, above the minimum, a
 //     total_time that no profile of the family lasts (see plan_with_duration above).
 // Within the slack, v0 and a0 are clamped to +-V, +-A before planning (a change of a
@@ -73,7 +75,7 @@
 //
 // Rounding policy (as axis_profile.hpp): the planned jerks are exactly +-J or 0, the
 // planned peak accelerations <= A and |vc| <= V (shaved with min()); at() keeps each
-// sample within |v| <= V and |a| <= A. The end is exact: the stop phase is placed
+// sample within |v| <= V and |a| <= A (V the raised one above, when it was raised). The end is exact: the stop phase is placed
 // from the target backwards, at(t >= duration()) returns exactly (target, 0, 0), and
 // the only seam is the position at the start of the stop phase (the residual of the
 // root finder: a few ulps of the distance).
@@ -416,12 +418,17 @@ PlanError RetargetProfile<S>::build(const AxisSample<S>& state, S target, const 
   if (fixed_time && !std::isfinite(total_time)) return PlanError::NonFiniteInput;
   if (!positive_finite(limits.velocity) || !positive_finite(limits.acceleration) || !positive_finite(limits.jerk))
     return PlanError::InvalidLimits;
-  const S V = limits.velocity, A = limits.acceleration, J = limits.jerk;
+  const S A = limits.acceleration, J = limits.jerk;
+  S V = limits.velocity;
   const S grow = S(1) + slack();
   if (abs_of(state.velocity) > V * grow || abs_of(state.acceleration) > A * grow) return PlanError::OutOfRange;
   const S v0 = clamp_to(state.velocity, -V, V);
   const S a0 = clamp_to(state.acceleration, -A, A);
-  if (abs_of(v0 + a0 * abs_of(a0) / (S(2) * J)) > V * grow) return PlanError::OutOfRange;
+  // A state whose acceleration cannot be brought to 0 at jerk J before the velocity passes V (a
+  // trapezoid's reference just before its cruise: v0 near V, a0 = A) reaches v_stop whatever the plan:
+  // V is raised to |v_stop| for this axis, at most A^2 / (2J) above it, rather than the state refused.
+  const S v_stop = abs_of(v0 + a0 * abs_of(a0) / (S(2) * J));
+  if (v_stop > V * grow) V = v_stop;
   const S D = target - p0;
   if (!std::isfinite(D)) return PlanError::OutOfRange;
 

@@ -345,3 +345,29 @@ TEST(Operator, LegLengthsAndDriveStatesOnRequest) {
     CHECK_TRUE(r.drives.drive[i] == protocol::DriveState402::OperationEnabled);
   }
 }
+
+// A trapezoidal move re-targeted just before its cruise (v0 near V, a0 = A: zeroing the acceleration at
+// the planning jerk must pass V): accepted, the reference's x velocity exceeds the planning V by at most
+// A^2/(2J) and stays below the configured limit, and the new target is reached in position.
+TEST(Operator, ATrapezoidIsReTargetedJustBeforeItsCruise) {
+  boot();
+  const Vector6<double> h = home();
+  const FirmwareConfig& c = rig.image().config;
+  const double scale = 0.3;
+  const double V = scale * kPlanVelocityFraction * c.max_velocity[0];
+  const double A = scale * kPlanAccelerationFraction * c.max_acceleration[0];
+  const double J = scale * kPlanAccelerationFraction * c.max_jerk[0];
+  CHECK_TRUE(move(h + offset(0.08, 0, 0, 0, 0, 0), 1, float(scale)) == AckReason::None);
+  rig.run_until([&] { return rig.app().last_cycle().reference_rate(0) > V - A * A / (2 * J) * 0.5; }, 1.0);
+  const double v0 = rig.app().last_cycle().reference_rate(0);
+  CHECK_TRUE(v0 < V * 0.999);  // still accelerating at A
+  double peak = 0;
+  rig.on_cycle = [&] { peak = std::fmax(peak, double(rig.app().last_cycle().reference_rate(0))); };
+  const Vector6<double> second = h + offset(0.06, 0.02, 0, 0, 0, 0);
+  CHECK_TRUE(move(second, 2, float(scale)) == AckReason::None);
+  CHECK_TRUE(rig.reach(SupervisorState::Idle, 8.0));
+  CHECK_TRUE(peak > V * 1.0001 && peak <= V + A * A / (2 * J) * 1.01);
+  CHECK_TRUE(peak < scale * c.max_velocity[0]);
+  CHECK_EQUAL(int(protocol::MoveOutcome::InPosition), int(result().outcome));
+  for (int i = 0; i < 6; ++i) DOUBLES_EQUAL(second(i), pose()(i), i < 3 ? 5e-6 : 2e-5);
+}

@@ -430,11 +430,12 @@ void randomized(uint64_t seed, int count) {
     if (r.chance(0.05)) v0 = r.chance(0.5) ? V : -V;
     if (r.chance(0.05)) a0 = r.chance(0.5) ? A : -A;
     const double vs = v0 + a0 * std::fabs(a0) / (2 * J);
-    if (std::fabs(vs) > V) {  // infeasible state: the planner must refuse it
-      if (std::fabs(vs) > V * 1.001) {
-        RetargetProfile<S> p;
-        CHECK_EQUAL(PlanError::OutOfRange, p.plan(st<S>(0, v0, a0), S(1), l));
-      }
+    if (std::fabs(vs) > V) {  // must pass V: planned with V raised to |v_stop|, and within that
+      RetargetProfile<S> p;
+      const AxisSample<S> s0 = st<S>(0, v0, a0);
+      const S target = S((r.chance(0.5) ? -1 : 1) * r.log_uniform(1e-4, 1.0));
+      CHECK_EQUAL(PlanError::None, p.plan(s0, target, l));
+      check_profile(p, s0, target, lim<S>(std::fabs(vs) * (1 + 1e-5), A, J), "raised V", k);
       continue;
     }
     const double p0 = r.uniform(-0.5, 0.5);
@@ -540,11 +541,18 @@ TEST(RetargetProfile, Errors) {
   CHECK_EQUAL(PlanError::InvalidLimits, p.plan(st<double>(0, 0, 0), 0.2, lim<double>(0.3, 2, nan)));
   CHECK_EQUAL(PlanError::OutOfRange, p.plan(st<double>(0, 0.31, 0), 0.2, kL));
   CHECK_EQUAL(PlanError::OutOfRange, p.plan(st<double>(0, 0, -2.01), 0.2, kL));
-  CHECK_EQUAL(PlanError::OutOfRange, p.plan(st<double>(0, 0.25, 2.0), 0.2, kL));  // v_stop = 0.35 > V
   CHECK_EQUAL(PlanError::OutOfRange, p.plan(st<double>(-1e308, 0, 0), 1e308, kL));
   CHECK_EQUAL(PlanError::DurationTooShort, p.plan_with_duration(st<double>(0, 0.1, 0), 0.2, kL, T0 * 0.999));
   CHECK_EQUAL(PlanError::DurationTooShort, p.plan_with_duration(st<double>(0, 0.1, 0), 0.2, kL, -1.0));
   DOUBLES_EQUAL(T0, p.duration(), 0);  // unchanged by every failed plan
+  // v_stop = 0.25 + 2^2/40 = 0.35 > V: no jerk-limited motion stays below V; planned with V raised to 0.35,
+  // the velocity peaks there as a0 reaches 0 and the profile ends at rest on the target.
+  RetargetProfile<double> raised;
+  CHECK_EQUAL(PlanError::None, raised.plan(st<double>(0, 0.25, 2.0), 0.2, kL));
+  double peak = 0;
+  for (int k = 0; k <= 2000; ++k) peak = std::fmax(peak, raised.at(raised.duration() * k / 2000.0).velocity);
+  DOUBLES_EQUAL(0.35, peak, 1e-4);
+  check_profile(raised, st<double>(0, 0.25, 2.0), 0.2, lim<double>(0.35 * (1 + 1e-9), 2.0, 20.0), "raised", 0);
   DOUBLES_EQUAL(0.2, p.target(), 0);
   // Within the slack: accepted, clamped to the limit.
   CHECK_EQUAL(PlanError::None, p.plan(st<double>(0, 0.3 * (1 + 1e-15), 0), 0.2, kL));
