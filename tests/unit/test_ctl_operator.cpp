@@ -261,7 +261,7 @@ TEST(CtlOperator, AMoveReTargetedByAnotherClientEndsSayingBy) {
   CHECK_EQUAL(exit_code::kDone, client->move(a));
   CHECK_EQUAL(exit_code::kDone, second);
   STRCMP_CONTAINS("re-targeted by move 2 after ", out.str().c_str());
-  STRCMP_CONTAINS(" µm, ", out.str().c_str());  // its error at the hand-over
+  CHECK_TRUE(out.str().find(" µm") == std::string::npos);  // no error from a target it no longer goes to
   STRCMP_CONTAINS("\nresult InPosition", out2.str().c_str());
   STRCMP_EQUAL("", err.str().c_str());
   STRCMP_EQUAL("", err2.str().c_str());

@@ -461,12 +461,9 @@ int Client::move(const MoveRequest& m) {
     // Another client's MoveExecute took the move over; its Status names the new move (the Status after
     // the MoveResult may come a period later).
     wait([&] { return later(node_.last_status().move_id, id); }, answer_timeout_us);
+    // (Its MoveResult's errors are the distance from the target it no longer goes to: not printed.)
     out_ << "re-targeted by move " << int(node_.last_status().move_id) << " after " << std::fixed
-         << std::setprecision(2) << double(now_ - start) / 1e6 << " s";
-    if (have_result_)
-      out_ << "; its error then " << std::setprecision(0) << double(result_.position_error) * 1e6 << " µm, "
-           << double(result_.orientation_error) * 1e6 << " µrad";
-    out_ << "\n";
+         << std::setprecision(2) << double(now_ - start) / 1e6 << " s\n";
     return exit_code::kDone;
   }
   // A stopped move brakes on after its MoveResult: until the controller is at rest.
