@@ -553,3 +553,47 @@ TEST(App, EStopAndResetBackToIdle) {
   check_at(home());
   arm();
 }
+
+// KNOWN DEFECT, ignored until it is fixed (README "State today"): the offset-free law's rotation rows have
+// an unstable integral loop at rest (a pole at 1.009, sixdof-gaingen robustness), which the hold window
+// and the integration zone keep in check for a while only. After some moves a rotation axis leaves its
+// hold seconds after MoveDone and the loop hunts: 10 of these 20 seeded moves at 0.6, up to about 2 mrad
+// and 29 mm/s on the legs 3–5 s after the end (the same sweep at 7b5832a, before issue 14: 10 of 20).
+// This asserts what the firmware should do: still (every leg set-point 0) 3–5 s after every move.
+// Run it: build/host/tests/integration_app -ri -g App -n KnownDefectSomeMovesHuntAtRestSecondsLater
+IGNORE_TEST(App, KnownDefectSomeMovesHuntAtRestSecondsLater) {
+  rig.on_cycle = nullptr;
+  boot(home());
+  CHECK_TRUE(rig.mode(protocol::ModeCommandCode::Arm).accepted);
+  const Vector6<double> h = home();
+  uint32_t seed = 12345;
+  auto uniform = [&] {  // in [-1, 1)
+    seed = seed * 1664525u + 1013904223u;
+    return double(seed >> 8) / 16777216.0 * 2 - 1;
+  };
+  int hunting = 0;
+  for (int k = 0; k < 20; ++k) {
+    Vector6<double> t = h;
+    const double span[6] = {0.04, 0.04, 0.03, 0.08, 0.08, 0.1};
+    for (int i = 0; i < 6; ++i) t(i) += span[i] * uniform();
+    const uint8_t id = uint8_t(2 * k + 1);
+    const Vector6<float> tf = t.cast<float>();
+    CHECK_TRUE(rig.answer(protocol::MoveTargetPosition{tf(0), tf(1), tf(2), id}).accepted);
+    CHECK_TRUE(rig.answer(protocol::MoveTargetOrientation{tf(3), tf(4), tf(5), id}).accepted);
+    const protocol::MotionProfile profile = k % 2 ? protocol::MotionProfile::SCurve : protocol::MotionProfile::Trapezoid;
+    CHECK_TRUE(rig.answer(rig.supervisor().execute_frame(id, 0.6f, profile)).accepted);
+    CHECK_TRUE(reach(SupervisorState::Idle, 8.0));
+    run_for(3.0);
+    double leg_speed = 0;
+    rig.on_cycle = [&] {
+      leg_speed = std::fmax(leg_speed, double(rig.app().last_cycle().leg_velocity.cwiseAbs().maxCoeff()));
+    };
+    run_for(2.0);
+    rig.on_cycle = nullptr;
+    if (leg_speed > 0) ++hunting;
+    rig.move(h, uint8_t(2 * k + 2));
+    CHECK_TRUE(reach(SupervisorState::Idle, 8.0));
+    run_for(1.0);
+  }
+  CHECK_EQUAL(0, hunting);
+}
