@@ -559,6 +559,8 @@ TEST(App, EStopAndResetBackToIdle) {
 // and the integration zone keep in check for a while only. After some moves a rotation axis leaves its
 // hold seconds after MoveDone and the loop hunts: 10 of these 20 seeded moves at 0.6, up to about 2 mrad
 // and 29 mm/s on the legs 3–5 s after the end (the same sweep at 7b5832a, before issue 14: 10 of 20).
+// Not only the linear loop: a table tuned with [tuning.margins] gain = 1 (the at-rest loop stable, ρ 0.995)
+// still hunts after 4 of the 20 — the plant's friction and the per-axis hold take part.
 // This asserts what the firmware should do: still (every leg set-point 0) 3–5 s after every move.
 // Run it: build/host/tests/integration_app -ri -g App -n KnownDefectSomeMovesHuntAtRestSecondsLater
 IGNORE_TEST(App, KnownDefectSomeMovesHuntAtRestSecondsLater) {
