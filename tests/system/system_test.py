@@ -418,8 +418,8 @@ def case_operator(rig):
 
 
 def case_retarget(rig):
-    """Re-targeting in motion through two sixdof-ctl: one moves 80 mm along x, a second, started while it
-    runs, sends a new absolute target; the platform goes there without stopping first, the second exits
+    """Re-targeting in motion through two sixdof-ctl: one moves 80 mm along x at 0.1, a second, started
+    while it runs, sends a new absolute target at 0.3; the platform goes there without stopping first, the second exits
     0 in position and the first exits 0 saying which move took it over."""
     rig.start()
     rc, out, err = rig.ctl("status")
@@ -427,7 +427,7 @@ def case_retarget(rig):
     start = status_pose(out)
     target = [start[0] + 10, start[1] + 30, start[2] + 10, start[3], start[4], start[5] + 2]
     frames_before = len(rig.frames())
-    mover = moving(rig, "0.3")
+    mover = moving(rig)  # about 4 s: a sixdof-ctl under ASan in a VM takes a second or two to start
     rc, out, err = rig.ctl("move", "--absolute", ",".join(f"{v:.3f}" for v in target), "--speed", "0.3")
     print(out.strip())
     check(rc == 0 and "result " in out, f"the re-targeting move: exit {rc}: {out} {err}")
