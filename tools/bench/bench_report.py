@@ -437,7 +437,9 @@ def host_part(r, host, cycle, d):
 def not_benchmarks(r):
     for what, target, where in (
             ("Position at rest after a move", "every axis within 5 µm and 0.001°, no hunting",
-             "asserted by the tests (tools/sixdof test), not a benchmark"),
+             "asserted by the tests (tools/sixdof test) on the tuning moves, not a benchmark; a known defect: "
+             "after some moves a rotation axis hunts seconds later (README, State today; the ignored test "
+             "App.KnownDefectSomeMovesHuntAtRestSecondsLater)"),
             ("System tests (label system, one VM boot)", "at most 5 minutes added to tools/sixdof test",
              "a property of tools/sixdof test"),
             (".ci/run on a fresh clone, 2 cores", "under 45 minutes", "a property of .ci/run")):
