@@ -560,7 +560,12 @@ TEST(App, EStopAndResetBackToIdle) {
 // hold seconds after MoveDone and the loop hunts: 10 of these 20 seeded moves at 0.6, up to about 2 mrad
 // and 29 mm/s on the legs 3–5 s after the end (the same sweep at 7b5832a, before issue 14: 10 of 20).
 // Not only the linear loop: a table tuned with [tuning.margins] gain = 1 (the at-rest loop stable, ρ 0.995)
-// still hunts after 4 of the 20 — the plant's friction and the per-axis hold take part.
+// still hunts after 4 of the 20. What starts it: the FK's estimate of roll and yaw at rest is noisy (about
+// ±20 µrad from the encoders), so a held rotation axis's filtered error wanders past HoldWindow's
+// angular_out (15 µrad) although the platform does not move; released, its integral winds against the
+// stiction until the leg breaks away and the loop hunts. With angular_out = 30 µrad and this table, 0 of
+// the 20 hunt and every other test passes — but the tuner simulates with the hold, so the table it then
+// generates differs, and that one fails six tests: the fix needs the tuning revisited with it.
 // This asserts what the firmware should do: still (every leg set-point 0) 3–5 s after every move.
 // Run it: build/host/tests/integration_app -ri -g App -n KnownDefectSomeMovesHuntAtRestSecondsLater
 IGNORE_TEST(App, KnownDefectSomeMovesHuntAtRestSecondsLater) {
