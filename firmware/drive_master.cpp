@@ -396,10 +396,6 @@ float DriveMaster::leg_velocity(int leg) const {
   return float(d.velocity_counts) * d.metres_per_count;
 }
 
-namespace {
-
-}  // namespace
-
 void DriveMaster::set_leg_velocity(int leg, float v) {
   Drive& d = drives_[leg];
   const float counts = v * d.scaling.counts_per_metre;

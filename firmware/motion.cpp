@@ -197,10 +197,8 @@ bool Motion::track_progress(uint64_t now, Supervisor& supervisor) {
   // In position: every axis held still on target, inside its HoldWindow (µm, µrad; the controller's
   // settings). Homing needs only to get near home (the tolerances), whatever the law can reach.
   in_position_ = cycle_.held == 0x3F;
-  const bool near =
-      in_position_ || (all_below(cycle_.pose - (frames_.identity() ? target_ : frames_.to_platform(target_)),
-                                 tol.position, tol.angle) &&
-                       all_below(cycle_.pose_rate, tol.velocity, tol.rate));
+  const bool near = in_position_ || (all_below(cycle_.pose - frames_.to_platform(target_), tol.position, tol.angle) &&
+                                     all_below(cycle_.pose_rate, tol.velocity, tol.rate));
   // On the controller's clock: past the planned end, and past it by the settling time.
   const float t = time(now), end = controller_.trajectory().duration();
   const bool past_end = t >= end;

@@ -75,10 +75,10 @@
 //
 // Rounding policy (as axis_profile.hpp): the planned jerks are exactly +-J or 0, the
 // planned peak accelerations <= A and |vc| <= V (shaved with min()); at() keeps each
-// sample within |v| <= V and |a| <= A (V the raised one above, when it was raised). The end is exact: the stop phase is placed
-// from the target backwards, at(t >= duration()) returns exactly (target, 0, 0), and
-// the only seam is the position at the start of the stop phase (the residual of the
-// root finder: a few ulps of the distance).
+// sample within |v| <= V and |a| <= A (V the raised one above, when it was raised). The
+// end is exact: the stop phase is placed from the target backwards, at(t >= duration())
+// returns exactly (target, 0, 0), and the only seam is the position at the start of the
+// stop phase (the residual of the root finder: a few ulps of the distance).
 //
 // No heap, no exceptions, no RTTI, no virtuals; float-safe (no double for S = float).
 // Explicitly instantiated for float and double in platform/src/retarget_profile.cpp.

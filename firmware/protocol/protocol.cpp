@@ -485,10 +485,10 @@ Result decode_pose(MessageKind kind, const CanFrame& f, M* out) {
   return r;
 }
 
-/// The telemetry poses: two axes and the cycle, {a, b, cycle} aggregates.
-/// The six telemetry pose frames go out every telemetry period: a direct encoding of their fixed layout
-/// (two real signals, then the 8-bit cycle, as kPoseXY/kPoseZRoll/kPosePitchYaw say: checked below), not
-/// the Packer's signal-by-signal walk — a third of the telemetry's share of the Cortex-M4 cycle.
+/// The telemetry poses: two axes and the cycle, {a, b, cycle} aggregates. The six pose frames go out
+/// every telemetry period: a direct encoding of their fixed layout (two real signals, then the 8-bit
+/// cycle, as kPoseXY/kPoseZRoll/kPosePitchYaw say: checked below), not the Packer's signal-by-signal
+/// walk — a third of the telemetry's share of the Cortex-M4 cycle.
 Result encode_pair(MessageKind kind, float a, float b, uint8_t cycle, CanFrame* out) {
   if (out == nullptr) return Result::NullArgument;
   const MessageDef& d = kMessages[static_cast<size_t>(kind) - 1];

@@ -26,16 +26,6 @@ using protocol::AckReason;
 using protocol::FaultCode;
 using test::frame_of;
 
-namespace {
-
-Vector6<double> offset(double x, double y, double z, double roll, double pitch, double yaw) {
-  Vector6<double> v;
-  v << x, y, z, roll, pitch, yaw;
-  return v;
-}
-
-}  // namespace
-
 TEST_GROUP(App) {
   FirmwareRig rig{default_image()};
   double tracking_sq[6] = {};  ///< Σ (plant pose − reference)² over the cycles of Running

@@ -22,16 +22,6 @@ using protocol::LimitKind;
 using protocol::ModeCommandCode;
 using test::frame_of;
 
-namespace {
-
-Vector6<double> offset(double x, double y, double z, double roll, double pitch, double yaw) {
-  Vector6<double> v;
-  v << x, y, z, roll, pitch, yaw;
-  return v;
-}
-
-}  // namespace
-
 TEST_GROUP(Operator) {
   FirmwareRig rig{default_image()};
   uint8_t counter = 0;
@@ -44,17 +34,15 @@ TEST_GROUP(Operator) {
     CHECK_TRUE(rig.reach(SupervisorState::Idle, 10.0));
     CHECK_TRUE(rig.mode(ModeCommandCode::Arm).accepted);
   }
-  AckReason move(const Vector6<double>& target, uint8_t id, float scale = 1.0f) {
-    const FirmwareRig::MoveAcks a = rig.move(target, id, scale);
+  AckReason move(const Vector6<double>& target, uint8_t id, float scale = 1.0f,
+                 protocol::MotionProfile profile = protocol::MotionProfile::Trapezoid) {
+    const FirmwareRig::MoveAcks a = rig.move(target, id, scale, profile);
     CHECK_TRUE(a.position.accepted && a.orientation.accepted);
     return a.execute.reason;
   }
   /// A jerk-limited (S-curve) move: the targets, then MoveExecute; the execute's answer.
   AckReason move_scurve(const Vector6<double>& target, uint8_t id, float scale) {
-    const Vector6<float> t = target.cast<float>();
-    CHECK_TRUE(rig.answer(protocol::MoveTargetPosition{t(0), t(1), t(2), id}).accepted);
-    CHECK_TRUE(rig.answer(protocol::MoveTargetOrientation{t(3), t(4), t(5), id}).accepted);
-    return rig.answer(rig.supervisor().execute_frame(id, scale, protocol::MotionProfile::SCurve)).reason;
+    return move(target, id, scale, protocol::MotionProfile::SCurve);
   }
   /// MoveTargetPosition/Orientation latched under `id`, then MoveCheck: the CheckResult.
   protocol::CheckResult check(const Vector6<double>& target, uint8_t id, float scale = 1.0f) {

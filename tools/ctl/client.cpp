@@ -387,11 +387,7 @@ int Client::silent_exit(const char* during) {
   return exit_code::kTimeout;
 }
 
-int Client::latch(const MoveRequest& m, const char* during, uint8_t* id, Vector6<double>* target) {
-  if (!(m.speed >= 0.005 && m.speed <= 1)) {
-    err_ << "sixdof-ctl: --speed must be 0.005..1\n";
-    return exit_code::kUsage;
-  }
+int Client::ready(const char* during) {
   if (const int c = connect()) return c;
   if (faulted()) return fault_exit(during);
   const uint32_t before = rows_;
@@ -399,14 +395,26 @@ int Client::latch(const MoveRequest& m, const char* during, uint8_t* id, Vector6
     err_ << "sixdof-ctl: " << during << ": no pose telemetry from the controller\n";
     return exit_code::kTimeout;
   }
+  return exit_code::kDone;
+}
+
+int Client::arm_if_disarmed() {
+  if (node_.last_status().state != ControllerState::Disarmed) return exit_code::kDone;
+  const hal::CanFrame arm = node_.mode_frame(ModeCommandCode::Arm);
+  return command(arm, arm.data[1]);
+}
+
+int Client::latch(const MoveRequest& m, const char* during, uint8_t* id, Vector6<double>* target) {
+  if (!(m.speed >= 0.005 && m.speed <= 1)) {
+    err_ << "sixdof-ctl: --speed must be 0.005..1\n";
+    return exit_code::kUsage;
+  }
+  if (const int r = ready(during)) return r;
   *target = m.pose;
   if (!m.absolute) {
     for (int i = 0; i < 6; ++i) (*target)[i] += double(last_row_.actual[i]);
   }
-  if (node_.last_status().state == ControllerState::Disarmed) {  // a move arms the platform first
-    const hal::CanFrame arm = node_.mode_frame(ModeCommandCode::Arm);
-    if (const int r = command(arm, arm.data[1])) return r;
-  }
+  if (const int r = arm_if_disarmed()) return r;  // a move arms the platform first
   // The next move id: Status.MoveId is the last executed move (the running one, when this re-targets it).
   *id = uint8_t(node_.last_status().move_id + 1);
   const Vector6<float> t = target->cast<float>();
@@ -641,17 +649,8 @@ int Client::jog(const JogOptions& options, KeySource& keys) {
     err_ << "sixdof-ctl: --speed must be 0.05..1\n";
     return exit_code::kUsage;
   }
-  if (const int c = connect()) return c;
-  if (faulted()) return fault_exit("jog");
-  const uint32_t before = rows_;
-  if (!wait([&] { return rows_ > before; }, answer_timeout_us)) {
-    err_ << "sixdof-ctl: jog: no pose telemetry from the controller\n";
-    return exit_code::kTimeout;
-  }
-  if (node_.last_status().state == ControllerState::Disarmed) {
-    const hal::CanFrame arm = node_.mode_frame(ModeCommandCode::Arm);
-    if (const int r = command(arm, arm.data[1])) return r;
-  }
+  if (const int r = ready("jog")) return r;
+  if (const int r = arm_if_disarmed()) return r;
   JogKeys k(options.speed, options.frame);
   jog_refusal_ = protocol::CommandAck{};
   const uint64_t start = now_;

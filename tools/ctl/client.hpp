@@ -182,6 +182,9 @@ class Client final : private sim::SupervisorNode::Listener {
   int fault_exit(const char* during);
   /// Sends a Query and waits for its ack and for `count` (a Reports serial) to grow.
   int query(protocol::QueryItem item, const std::function<uint32_t()>& count);
+  /// Connected, not faulted, and a pose telemetry row received (else its exit code, saying `during`).
+  int ready(const char* during);
+  int arm_if_disarmed();  ///< a move or a jog arms the platform first
   /// move's and check's first part: connect, the target (relative to the actual pose unless absolute),
   /// arming, the next move id, the two target frames latched.
   int latch(const MoveRequest& m, const char* during, uint8_t* id, Vector6<double>* target);

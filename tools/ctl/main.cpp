@@ -68,16 +68,8 @@ Vector6<double> parse_pose(const std::string& text, int count = 6) {
   Vector6<double> p = Vector6<double>::Zero();
   for (int i = 0; i < count; ++i) {
     std::string cell;
-    size_t used = 0;
     if (!std::getline(in, cell, ',')) throw CLI::ValidationError("pose", expected);
-    try {
-      p[i] = std::stod(cell, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != cell.size() || !std::isfinite(p[i]))
-      throw CLI::ValidationError("pose", "\"" + cell + "\" is not a number");
-    p[i] = i < 3 ? p[i] * 1e-3 : p[i] * kPi / 180.0;
+    p[i] = parse_number(cell, "pose") * (i < 3 ? 1e-3 : kPi / 180.0);
   }
   std::string extra;
   if (std::getline(in, extra, ',')) throw CLI::ValidationError("pose", expected);
@@ -166,19 +158,16 @@ int main(int argc, char** argv) {
   auto* move = cli.add_subcommand("move", "move and wait for completion; prints the final pose error");
   std::string pose_text, profile = "trapezoid";
   MoveRequest request;
-  move->add_option("pose", pose_text, "x,y,z,roll,pitch,yaw in mm and degrees (negative first value: after --)")
-      ->required();
-  move->add_flag("--absolute", request.absolute, "a pose in the work frame, the base frame unless set (default: an offset from the actual pose)");
-  move->add_option("--profile", profile, "trapezoid or scurve")->check(CLI::IsMember({"trapezoid", "scurve"}));
-  move->add_option("--speed", request.speed, "fraction of the configured limits, 0.005..1")
-      ->check(CLI::Range(0.005, 1.0));
   auto* check = cli.add_subcommand("check", "would this move be accepted, and where would it fail? Nothing moves");
-  check->add_option("pose", pose_text, "x,y,z,roll,pitch,yaw in mm and degrees (negative first value: after --)")
-      ->required();
-  check->add_flag("--absolute", request.absolute, "a pose in the work frame, the base frame unless set (default: an offset from the actual pose)");
-  check->add_option("--profile", profile, "trapezoid or scurve")->check(CLI::IsMember({"trapezoid", "scurve"}));
-  check->add_option("--speed", request.speed, "fraction of the configured limits, 0.005..1")
-      ->check(CLI::Range(0.005, 1.0));
+  for (CLI::App* c : {move, check}) {  // the same request: check asks about the move it describes
+    c->add_option("pose", pose_text, "x,y,z,roll,pitch,yaw in mm and degrees (negative first value: after --)")
+        ->required();
+    c->add_flag("--absolute", request.absolute,
+                "a pose in the work frame, the base frame unless set (default: an offset from the actual pose)");
+    c->add_option("--profile", profile, "trapezoid or scurve")->check(CLI::IsMember({"trapezoid", "scurve"}));
+    c->add_option("--speed", request.speed, "fraction of the configured limits, 0.005..1")
+        ->check(CLI::Range(0.005, 1.0));
+  }
   std::string frame_text;
   auto* pivot = cli.add_subcommand("pivot", "show the pivot (rotations are about it), or set it (mm, platform frame)");
   pivot->add_option("xyz", frame_text, "x,y,z in mm; none: show it");

@@ -11,6 +11,10 @@
 
 namespace sixdof {
 
+namespace sim {
+struct TelemetryRow;
+}
+
 struct KinematicsDemoOptions {
   std::string config_path = default_config_path();
   std::string shape_name = "scurve";
@@ -30,6 +34,11 @@ struct PaperDemoOptions {
 };
 void add_paper_demo_options(CLI::App& app, PaperDemoOptions& options);
 int run_paper_demo(const PaperDemoOptions& options);
+
+/// The rig's telemetry rows from `from` to `to` (s), time from `from`, as plot_tracking.py reads them:
+/// t, ref_x … ref_yaw, act_x … act_yaw.
+void write_telemetry_csv(const std::string& path, const std::vector<sim::TelemetryRow>& rows, double from,
+                         double to);
 
 /// The closed loop through the firmware App on simulated drives, and the fault table; writes into out.
 int run_firmware_demo(const std::string& out);

@@ -93,7 +93,15 @@ MoveFigures run_move(FirmwareRig& rig, const Vector6<double>& target, uint8_t id
   return m;
 }
 
-void write_csv(const std::string& path, const std::vector<sim::TelemetryRow>& rows, double from, double to) {
+struct FaultCase {
+  const char* name;
+  std::function<void(FirmwareRig&)> inject;
+  bool during_bring_up = false;
+};
+
+}  // namespace
+
+void write_telemetry_csv(const std::string& path, const std::vector<sim::TelemetryRow>& rows, double from, double to) {
   std::ostringstream o;
   o << "t";
   for (const char* k : {"ref", "act"})
@@ -109,14 +117,6 @@ void write_csv(const std::string& path, const std::vector<sim::TelemetryRow>& ro
   }
   write_file(path, o.str());
 }
-
-struct FaultCase {
-  const char* name;
-  std::function<void(FirmwareRig&)> inject;
-  bool during_bring_up = false;
-};
-
-}  // namespace
 
 int run_firmware_demo(const std::string& out) {
   const AppImage image = default_image();
@@ -140,8 +140,8 @@ int run_firmware_demo(const std::string& out) {
   const double pi_from = rig.seconds();
   const MoveFigures pi = run_move(rig, target, 3);
   const double pi_to = rig.seconds();
-  write_csv(out + "/firmware_mpc.csv", rig.telemetry, mpc_from, mpc_to);
-  write_csv(out + "/firmware_pi.csv", rig.telemetry, pi_from, pi_to);
+  write_telemetry_csv(out + "/firmware_mpc.csv", rig.telemetry, mpc_from, mpc_to);
+  write_telemetry_csv(out + "/firmware_pi.csv", rig.telemetry, pi_from, pi_to);
 
   std::printf("\nMove of all six axes (40, -30, 30 mm; 4.6, -3.4, 5.7 deg) commanded over CAN, MPC vs PI:\n");
   std::printf("%-6s %-4s | %10s %10s | %9s %9s | %9s %9s\n", "axis", "unit", "cum. PI", "cum. MPC", "peak PI",

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -25,46 +24,12 @@ using protocol::AckReason;
 using protocol::FrameId;
 using protocol::MoveOutcome;
 
-constexpr double kDeg = 180.0 / M_PI;
 constexpr double kPivotHeight = 0.1;  ///< m above the platform frame's origin
 constexpr float kScale = 0.6f;        ///< the re-targeted moves' velocity, acceleration and jerk scale
 constexpr double kRetargetAfter = 0.3;  ///< s into the first move
 
-Vector6<double> offset(double x, double y, double z, double roll, double pitch, double yaw) {
-  Vector6<double> v;
-  v << x, y, z, roll, pitch, yaw;
-  return v;
-}
-
 const char* outcome_name(MoveOutcome o) {
   return protocol::value_name(protocol::MessageKind::MoveResult, "Outcome", int32_t(o));
-}
-
-/// The operator's reference and measured pose (the telemetry) from `from` on, as plot_tracking.py reads it.
-void write_csv(const std::string& path, const std::vector<sim::TelemetryRow>& rows, double from) {
-  static const char* const names[] = {"x", "y", "z", "roll", "pitch", "yaw"};
-  std::ostringstream o;
-  o << "t";
-  for (const char* k : {"ref", "act"})
-    for (const char* n : names) o << "," << k << "_" << n;
-  o << "\n";
-  for (const sim::TelemetryRow& r : rows) {
-    const double t = double(r.time_us) * 1e-6;
-    if (t < from) continue;
-    o << t - from;
-    for (float v : r.reference) o << "," << v;
-    for (float v : r.actual) o << "," << v;
-    o << "\n";
-  }
-  write_file(path, o.str());
-}
-
-/// MoveTargetPosition/Orientation under `id`, then an S-curve MoveExecute at `scale`: its answer.
-AckReason move_scurve(FirmwareRig& rig, const Vector6<double>& target, uint8_t id, float scale) {
-  const Vector6<float> t = target.cast<float>();
-  if (!rig.answer(protocol::MoveTargetPosition{t(0), t(1), t(2), id}).accepted) return AckReason::OutOfWorkspace;
-  if (!rig.answer(protocol::MoveTargetOrientation{t(3), t(4), t(5), id}).accepted) return AckReason::OutOfWorkspace;
-  return rig.answer(rig.supervisor().execute_frame(id, scale, protocol::MotionProfile::SCurve)).reason;
 }
 
 /// A MoveResult as the supervisor decoded it (its errors at the wire's 1 um / 1 urad); a replaced move's
@@ -103,7 +68,7 @@ bool pivot_move(FirmwareRig& rig, const std::string& out, nlohmann::json* json) 
   const bool sent = rig.move(target, 1).execute.reason == AckReason::None;
   const bool done = sent && rig.reach(SupervisorState::Idle, 6.0);
   rig.on_cycle = nullptr;
-  write_csv(out + "/firmware_pivot.csv", rig.telemetry, from);
+  write_telemetry_csv(out + "/firmware_pivot.csv", rig.telemetry, from, HUGE_VAL);  // operator coordinates
   const protocol::MoveResult r = rig.supervisor().reports().move_result;
   std::printf("A rotation of (4.6, -3.4, 5.7) deg about a pivot %.0f mm above the platform's origin, in %.2f s:\n",
               kPivotHeight * 1e3, rig.seconds() - from);
@@ -135,16 +100,16 @@ bool retargeted_move(FirmwareRig& rig, const std::string& out, nlohmann::json* j
       rate.push_back(rig.app().last_cycle().reference_rate.cast<double>());
   };
   const double from = rig.seconds();
-  bool ok = move_scurve(rig, first, 3, kScale) == AckReason::None;
+  bool ok = rig.move(first, 3, kScale, protocol::MotionProfile::SCurve).execute.reason == AckReason::None;
   rig.run_for(kRetargetAfter);
   const double speed = rig.app().last_cycle().reference_rate(0);
-  ok = ok && move_scurve(rig, second, 4, kScale) == AckReason::None;
+  ok = ok && rig.move(second, 4, kScale, protocol::MotionProfile::SCurve).execute.reason == AckReason::None;
   const protocol::MoveResult replaced = rig.supervisor().reports().move_result;
   const double planned_end = rig.seconds() - from + double(rig.app().trajectory().duration());
   ok = ok && rig.reach(SupervisorState::Idle, 8.0);
   const double idle = rig.seconds() - from;
   rig.on_cycle = nullptr;
-  write_csv(out + "/firmware_retarget.csv", rig.telemetry, from);
+  write_telemetry_csv(out + "/firmware_retarget.csv", rig.telemetry, from, HUGE_VAL);
   const protocol::MoveResult r = rig.supervisor().reports().move_result;
   // The largest step of the reference's velocity per period against a_max·ts, and of its acceleration
   // against j_max·ts, over all axes: at most 1 is within the planning limits, through the re-target too.

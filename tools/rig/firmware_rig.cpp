@@ -22,11 +22,12 @@ bool FirmwareRig::reach(SupervisorState s, double seconds) {
   return run_until([&] { return app().supervisor().state() == s; }, seconds);
 }
 
-FirmwareRig::MoveAcks FirmwareRig::move(const Vector6<double>& p, uint8_t id, float scale) {
+FirmwareRig::MoveAcks FirmwareRig::move(const Vector6<double>& p, uint8_t id, float scale,
+                                        protocol::MotionProfile profile) {
   MoveAcks a;
   a.position = answer(protocol::MoveTargetPosition{float(p(0)), float(p(1)), float(p(2)), id});
   a.orientation = answer(protocol::MoveTargetOrientation{float(p(3)), float(p(4)), float(p(5)), id});
-  a.execute = answer(board_.supervisor().execute_frame(id, scale));
+  a.execute = answer(board_.supervisor().execute_frame(id, scale, profile));
   return a;
 }
 

@@ -13,6 +13,13 @@
 
 namespace sixdof {
 
+/// Six values as a pose or a pose offset (m, rad): the targets the rig's users write.
+inline Vector6<double> offset(double x, double y, double z, double roll, double pitch, double yaw) {
+  Vector6<double> v;
+  v << x, y, z, roll, pitch, yaw;
+  return v;
+}
+
 class FirmwareRig final : private sim::SimBoard::Listener {
  public:
   explicit FirmwareRig(const AppImage& image);
@@ -47,7 +54,8 @@ class FirmwareRig final : private sim::SimBoard::Listener {
     protocol::CommandAck position, orientation, execute;
   };
   /// Both target halves and MoveExecute with every limit scale at `scale`.
-  MoveAcks move(const Vector6<double>& target, uint8_t id, float scale = 1.0f);
+  MoveAcks move(const Vector6<double>& target, uint8_t id, float scale = 1.0f,
+                protocol::MotionProfile profile = protocol::MotionProfile::Trapezoid);
   /// An RPDO with a velocity other than 0 was on the bus at or after t_us.
   bool motion_commanded_since(uint64_t t_us) const;
 
